@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.22)
+project(winnow VERSION 0.1.0 LANGUAGES CXX)
+
+option(WINNOW_CUDA "Compile the shared kernels with nvcc for NVIDIA GPUs" OFF)
+option(WINNOW_BUILD_TESTS "Build the test suite" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(OpenMP REQUIRED)
+find_package(fmt REQUIRED)
+find_package(tomlplusplus REQUIRED)
+
+if(WINNOW_CUDA)
+  if(NOT DEFINED CMAKE_CUDA_ARCHITECTURES)
+    set(CMAKE_CUDA_ARCHITECTURES 80 90)
+  endif()
+  enable_language(CUDA)
+  set(CMAKE_CUDA_STANDARD 17)
+  set(CMAKE_CUDA_STANDARD_REQUIRED ON)
+  find_package(CUDAToolkit REQUIRED)
+endif()
+
+include(cmake/WinnowKernels.cmake)
+
+add_subdirectory(src)
+add_subdirectory(apps)
+add_subdirectory(bench)
+if(WINNOW_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,36 @@
+# Kernel files: compiled by nvcc in a CUDA build, by g++ (OpenMP) otherwise.
+set(WINNOW_KERNEL_FILES
+  core/device_memory.cpp
+  dem/particles.cpp
+  dem/neighbor_list.cpp
+  dem/contact_forces.cpp
+  dem/integrator.cpp
+  dem/diagnostics.cpp)
+winnow_kernel_sources(${WINNOW_KERNEL_FILES})
+
+add_library(winnow_dem STATIC
+  ${WINNOW_KERNEL_FILES}
+  dem/material.cpp
+  dem/time_step.cpp
+  dem/dem_system.cpp)
+target_include_directories(winnow_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(winnow_dem PUBLIC OpenMP::OpenMP_CXX fmt::fmt)
+winnow_target_defaults(winnow_dem)
+if(WINNOW_CUDA)
+  target_compile_definitions(winnow_dem PUBLIC WINNOW_CUDA_BUILD=1)
+  target_link_libraries(winnow_dem PUBLIC CUDA::cudart)
+  set_target_properties(winnow_dem PROPERTIES CUDA_SEPARABLE_COMPILATION OFF POSITION_INDEPENDENT_CODE ON)
+else()
+  # Thrust's OpenMP back end (Debian libthrust-dev); CUDA builds use the toolkit's CCCL.
+  target_compile_definitions(winnow_dem PUBLIC THRUST_DEVICE_SYSTEM=THRUST_DEVICE_SYSTEM_OMP)
+endif()
+
+add_library(winnow_io STATIC
+  io/case_file.cpp
+  io/toml_reader.cpp
+  io/vtk_writer.cpp
+  io/progress.cpp
+  io/dem_run.cpp)
+target_include_directories(winnow_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(winnow_io PUBLIC winnow_dem tomlplusplus::tomlplusplus fmt::fmt)
+winnow_target_defaults(winnow_io)

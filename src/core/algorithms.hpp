@@ -1,0 +1,68 @@
+#pragma once
+// Sort, scan and reduce through CCCL Thrust: CUB-backed on the GPU, the OpenMP
+// back end on the CPU. Pointers are raw kernel-memory pointers.
+// A CUDA build compiles kernel files with nvcc. Were this header pulled into a
+// host-only file of such a build, its loops would run on the host against
+// device pointers, so that combination is refused at compile time.
+#if defined(WINNOW_CUDA_BUILD) && !defined(__CUDACC__)
+#error "kernel header included from a file not compiled by nvcc: list it in winnow_kernel_sources()"
+#endif
+#include <cstddef>
+#include <thrust/reduce.h>
+#include <thrust/scan.h>
+#include <thrust/sort.h>
+#include <thrust/transform_reduce.h>
+#include <thrust/iterator/counting_iterator.h>
+
+#include "core/device_memory.hpp"
+#include "core/hd.hpp"
+
+#if defined(__CUDACC__)
+#include <thrust/system/cuda/execution_policy.h>
+#define WINNOW_THRUST_POLICY thrust::cuda::par
+#else
+#include <thrust/system/omp/execution_policy.h>
+#define WINNOW_THRUST_POLICY thrust::omp::par
+#endif
+
+namespace winnow {
+
+// Stable: equal keys keep their input order, so the permutation is unique
+// (integer keys use CUB's radix sort on the GPU).
+template <class K, class V>
+void stable_sort_by_key(K* keys, V* values, std::size_t n) {
+  thrust::stable_sort_by_key(WINNOW_THRUST_POLICY, keys, keys + n, values);
+}
+
+// out[i] = sum of in[0..i); returns the total. Integer scans are exact.
+template <class T>
+T exclusive_scan(const T* in, T* out, std::size_t n) {
+  if (n == 0) return T(0);
+  thrust::exclusive_scan(WINNOW_THRUST_POLICY, in, in + n, out);
+  T last_in, last_out;
+  copy_device_to_host(&last_in, in + n - 1, sizeof(T));
+  copy_device_to_host(&last_out, out + n - 1, sizeof(T));
+  return last_in + last_out;
+}
+
+// Reduce op(f(i)) over i in [0, n) starting from init.
+template <class T, class F, class Op>
+T transform_reduce_index(std::size_t n, F f, T init, Op op) {
+  return thrust::transform_reduce(WINNOW_THRUST_POLICY, thrust::counting_iterator<std::size_t>(0),
+                                  thrust::counting_iterator<std::size_t>(n), f, init, op);
+}
+
+struct MaxOp {
+  template <class T>
+  WINNOW_HD T operator()(T a, T b) const { return a < b ? b : a; }
+};
+struct MinOp {
+  template <class T>
+  WINNOW_HD T operator()(T a, T b) const { return b < a ? b : a; }
+};
+struct SumOp {
+  template <class T>
+  WINNOW_HD T operator()(T a, T b) const { return a + b; }
+};
+
+}  // namespace winnow

@@ -1,0 +1,58 @@
+#pragma once
+// Contact forces for one step: pair contacts over the neighbour list, then a
+// per-particle sum of pair forces, wall contacts, gravity and the external
+// force hook. Both kernels write only their own outputs, so the result does
+// not depend on the number of threads.
+#include "core/device_array.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/neighbor_list.hpp"
+#include "dem/pair_properties.hpp"
+#include "dem/particles.hpp"
+#include "dem/walls.hpp"
+
+namespace winnow {
+
+struct ForceContext {
+  const PairProperties* pair_table;  // n_materials x n_materials
+  int n_materials;
+  const Wall* walls;
+  int n_walls;
+  ContactHistory* wall_history;  // [wall * n + particle]
+  ContactSettings settings;
+  Vec3 gravity;
+  double dt;  // spring increments use this; 0 evaluates forces without advancing history
+};
+
+void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& ctx);
+void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& ctx);
+
+// Geometry of a sphere-sphere contact seen from i (partner j), for the law.
+WINNOW_HD_INLINE ContactGeometry pair_geometry(Vec3 n, double overlap, Vec3 vi, Vec3 vj, Vec3 wi, Vec3 wj,
+                                               double ri, double rj, double mi, double mj) {
+  ContactGeometry g;
+  g.normal = n;
+  g.overlap = overlap;
+  g.contact_velocity = vi - vj - cross(ri * wi + rj * wj, n);
+  g.relative_omega = wi - wj;
+  g.r_eff = ri * rj / (ri + rj);
+  g.m_eff = mi * mj / (mi + mj);
+  // I_r = 1 / (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2)), I = 2/5 m r^2.
+  const double ai = 1.4 * mi * ri * ri, aj = 1.4 * mj * rj * rj;
+  g.rolling_inertia = ai * aj / (ai + aj);
+  return g;
+}
+
+// Geometry of a sphere-wall contact: the wall is fixed, of infinite radius and mass.
+WINNOW_HD_INLINE ContactGeometry wall_geometry(Vec3 n, double overlap, Vec3 v, Vec3 w, double r, double m) {
+  ContactGeometry g;
+  g.normal = n;
+  g.overlap = overlap;
+  g.contact_velocity = v - cross(r * w, n);
+  g.relative_omega = w;
+  g.r_eff = r;
+  g.m_eff = m;
+  g.rolling_inertia = 1.4 * m * r * r;
+  return g;
+}
+
+}  // namespace winnow

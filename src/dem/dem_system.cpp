@@ -1,0 +1,72 @@
+#include "dem/dem_system.hpp"
+
+#include <stdexcept>
+
+#include "dem/integrator.hpp"
+
+namespace winnow {
+
+DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, std::vector<Material> materials,
+                     const std::vector<PairOverride>& overrides, const DemSettings& settings)
+    : settings_(settings), materials_(std::move(materials)), walls_(std::move(walls)), list_(settings.skin) {
+  if (settings_.time_step <= 0.0) throw std::invalid_argument("DEM time step must be > 0");
+  if (settings_.skin <= 0.0) throw std::invalid_argument("neighbour skin must be > 0");
+  pair_table_.assign(pair_table(materials_, overrides));
+  walls_device_.assign(walls_);
+  particles_.upload(particles);
+  wall_history_.resize(walls_.size() * particles.size());
+  wall_history_.fill_zero();
+  list_.rebuild(particles_, wall_history_, int(walls_.size()));
+  compute_forces(0.0);  // F(t = 0) without advancing any spring
+}
+
+ForceContext DemSystem::context(double dt) {
+  return ForceContext{pair_table_.data(),  int(materials_.size()), walls_device_.data(), int(walls_.size()),
+                      wall_history_.data(), settings_.contact,     settings_.gravity,     dt};
+}
+
+void DemSystem::compute_forces(double dt_history) {
+  const ForceContext c = context(dt_history);
+  compute_pair_forces(particles_, list_, c);
+  sum_particle_forces(particles_, list_, c);
+}
+
+void DemSystem::step() {
+  const double dt = settings_.time_step;
+  kick_and_drift(particles_, dt);
+  if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_history_, int(walls_.size()));
+  compute_forces(dt);
+  kick(particles_, dt);
+  time_ += dt;
+  ++steps_;
+}
+
+void DemSystem::run(long steps) {
+  for (long s = 0; s < steps; ++s) step();
+}
+
+Diagnostics DemSystem::diagnostics() { return measure(particles_, list_, context(0.0)); }
+
+HostParticles DemSystem::particles_by_id() const {
+  const HostParticles sorted = particles_.download();
+  const std::vector<std::size_t> index = sorted.index_by_id();
+  HostParticles out;
+  out.pos.reserve(sorted.size());
+  for (std::size_t k : index) {
+    if (k == std::size_t(-1)) continue;
+    out.pos.push_back(sorted.pos[k]);
+    out.vel.push_back(sorted.vel[k]);
+    out.omega.push_back(sorted.omega[k]);
+    out.force.push_back(sorted.force[k]);
+    out.torque.push_back(sorted.torque[k]);
+    out.ext_force.push_back(sorted.ext_force[k]);
+    out.ext_torque.push_back(sorted.ext_torque[k]);
+    out.radius.push_back(sorted.radius[k]);
+    out.mass.push_back(sorted.mass[k]);
+    out.material.push_back(sorted.material[k]);
+    out.id.push_back(sorted.id[k]);
+  }
+  return out;
+}
+
+}  // namespace winnow

@@ -1,0 +1,59 @@
+#pragma once
+// The DEM solver: particles, walls, materials, neighbour list and the
+// velocity-Verlet step that ties the kernels together.
+#include <vector>
+
+#include "dem/contact_forces.hpp"
+#include "dem/diagnostics.hpp"
+#include "dem/material.hpp"
+#include "dem/neighbor_list.hpp"
+#include "dem/particles.hpp"
+#include "dem/walls.hpp"
+
+namespace winnow {
+
+struct DemSettings {
+  double time_step = 0.0;  // s, > 0
+  Vec3 gravity{0.0, 0.0, -9.81};
+  double skin = 0.0;       // m, neighbour-list skin, > 0
+  ContactSettings contact;
+};
+
+class DemSystem {
+ public:
+  DemSystem(const HostParticles& particles, std::vector<Wall> walls, std::vector<Material> materials,
+            const std::vector<PairOverride>& overrides, const DemSettings& settings);
+
+  // One velocity-Verlet step of length time_step().
+  void step();
+  void run(long steps);
+
+  double time() const { return time_; }
+  long step_count() const { return steps_; }
+  double time_step() const { return settings_.time_step; }
+  const DemSettings& settings() const { return settings_; }
+  const std::vector<Material>& materials() const { return materials_; }
+  const std::vector<Wall>& walls() const { return walls_; }
+  Particles& particles() { return particles_; }
+  const NeighborList& neighbors() const { return list_; }
+  Diagnostics diagnostics();
+  // Particle state copied to the host, in id order.
+  HostParticles particles_by_id() const;
+
+ private:
+  ForceContext context(double dt);
+  void compute_forces(double dt_history);
+
+  DemSettings settings_;
+  std::vector<Material> materials_;
+  std::vector<Wall> walls_;
+  DeviceArray<PairProperties> pair_table_;
+  DeviceArray<Wall> walls_device_;
+  DeviceArray<ContactHistory> wall_history_;
+  Particles particles_;
+  NeighborList list_;
+  double time_ = 0.0;
+  long steps_ = 0;
+};
+
+}  // namespace winnow

@@ -1,0 +1,66 @@
+#include "dem/diagnostics.hpp"
+
+#include "core/algorithms.hpp"
+
+namespace winnow {
+
+namespace {
+
+struct DiagnosticsOp {
+  WINNOW_HD Diagnostics operator()(const Diagnostics& a, const Diagnostics& b) const {
+    Diagnostics s;
+    s.kinetic_energy = a.kinetic_energy + b.kinetic_energy;
+    s.elastic_energy = a.elastic_energy + b.elastic_energy;
+    s.potential_energy = a.potential_energy + b.potential_energy;
+    s.max_overlap_ratio = fmax(a.max_overlap_ratio, b.max_overlap_ratio);
+    s.max_speed = fmax(a.max_speed, b.max_speed);
+    s.particle_contacts = a.particle_contacts + b.particle_contacts;
+    s.wall_contacts = a.wall_contacts + b.wall_contacts;
+    return s;
+  }
+};
+
+struct ParticleDiagnostics {
+  ParticleView v;
+  const int* rows;
+  const int* part;
+  ForceContext c;
+
+  WINNOW_HD Diagnostics operator()(std::size_t i) const {
+    Diagnostics d;
+    const double m = v.mass[i], r = v.radius[i];
+    const double speed2 = norm2(v.vel[i]);
+    d.kinetic_energy = 0.5 * m * speed2 + 0.5 * (0.4 * m * r * r) * norm2(v.omega[i]);
+    d.potential_energy = -m * dot(c.gravity, v.pos[i]);
+    d.max_speed = sqrt(speed2);
+    const PairProperties* props = c.pair_table + std::size_t(v.material[i]) * c.n_materials;
+    for (int k = rows[i]; k < rows[i + 1]; ++k) {
+      const int j = part[k];
+      const double rj = v.radius[j];
+      const double overlap = r + rj - norm(v.pos[i] - v.pos[j]);
+      if (overlap <= 0.0) continue;
+      ++d.particle_contacts;
+      d.elastic_energy += hertz_elastic_energy(props[v.material[j]].e_star, r * rj / (r + rj), overlap);
+      d.max_overlap_ratio = fmax(d.max_overlap_ratio, overlap / (2.0 * fmin(r, rj)));
+    }
+    for (int w = 0; w < c.n_walls; ++w) {
+      Vec3 n;
+      double overlap;
+      if (!wall_contact(c.walls[w], v.pos[i], r, n, overlap)) continue;
+      ++d.wall_contacts;
+      d.elastic_energy += hertz_elastic_energy(props[c.walls[w].material].e_star, r, overlap);
+      d.max_overlap_ratio = fmax(d.max_overlap_ratio, overlap / (2.0 * r));
+    }
+    return d;
+  }
+};
+
+}  // namespace
+
+Diagnostics measure(Particles& p, NeighborList& list, const ForceContext& ctx) {
+  if (p.size() == 0) return {};
+  return transform_reduce_index(p.size(), ParticleDiagnostics{p.view(), list.row_start.data(), list.partner.data(), ctx},
+                                Diagnostics{}, DiagnosticsOp{});
+}
+
+}  // namespace winnow

@@ -1,0 +1,55 @@
+#include "dem/material.hpp"
+
+#include <cmath>
+
+namespace winnow {
+
+double effective_young_modulus(const Material& a, const Material& b) {
+  const double inv = (1.0 - a.poisson_ratio * a.poisson_ratio) / a.young_modulus +
+                     (1.0 - b.poisson_ratio * b.poisson_ratio) / b.young_modulus;
+  return 1.0 / inv;
+}
+
+double effective_shear_modulus(const Material& a, const Material& b) {
+  const double inv = 2.0 * (2.0 - a.poisson_ratio) * (1.0 + a.poisson_ratio) / a.young_modulus +
+                     2.0 * (2.0 - b.poisson_ratio) * (1.0 + b.poisson_ratio) / b.young_modulus;
+  return 1.0 / inv;
+}
+
+double damping_ratio(double restitution) {
+  if (restitution <= 0.0) return -1.0;
+  const double pi = 3.14159265358979323846;
+  const double l = std::log(restitution);
+  return l / std::sqrt(l * l + pi * pi);
+}
+
+PairProperties combine(const Material& a, const Material& b, const std::vector<PairOverride>& overrides,
+                       int index_a, int index_b) {
+  PairProperties p;
+  p.e_star = effective_young_modulus(a, b);
+  p.g_star = effective_shear_modulus(a, b);
+  p.restitution = 0.5 * (a.restitution + b.restitution);
+  p.friction = 0.5 * (a.friction + b.friction);
+  p.rolling_friction = 0.5 * (a.rolling_friction + b.rolling_friction);
+  for (const PairOverride& o : overrides) {
+    const bool match = (o.material_a == index_a && o.material_b == index_b) ||
+                       (o.material_a == index_b && o.material_b == index_a);
+    if (!match) continue;
+    if (o.restitution) p.restitution = *o.restitution;
+    if (o.friction) p.friction = *o.friction;
+    if (o.rolling_friction) p.rolling_friction = *o.rolling_friction;
+  }
+  p.beta = damping_ratio(p.restitution);
+  return p;
+}
+
+std::vector<PairProperties> pair_table(const std::vector<Material>& materials,
+                                       const std::vector<PairOverride>& overrides) {
+  const int n = static_cast<int>(materials.size());
+  std::vector<PairProperties> table(std::size_t(n) * n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) table[std::size_t(i) * n + j] = combine(materials[i], materials[j], overrides, i, j);
+  return table;
+}
+
+}  // namespace winnow

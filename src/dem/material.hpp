@@ -1,0 +1,45 @@
+#pragma once
+// Materials per particle type and wall, and the per-pair contact properties
+// derived from them (Hertz–Mindlin effective moduli, damping ratio).
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "dem/pair_properties.hpp"
+
+namespace winnow {
+
+struct Material {
+  std::string name;
+  double young_modulus = 0.0;  // Pa
+  double poisson_ratio = 0.0;
+  double density = 0.0;  // kg/m^3
+  double restitution = 0.0;
+  double friction = 0.0;          // sliding (Coulomb) coefficient
+  double rolling_friction = 0.0;  // rolling resistance coefficient (dimensionless)
+};
+
+// Replaces the combined restitution/friction of one pair of materials.
+struct PairOverride {
+  int material_a = 0, material_b = 0;
+  std::optional<double> restitution, friction, rolling_friction;
+};
+
+// Hertz–Mindlin effective moduli (Johnson 1985; as in LIGGGHTS/EDEM):
+//   1/E* = (1-v1^2)/E1 + (1-v2^2)/E2,  1/G* = 2(2-v1)(1+v1)/E1 + 2(2-v2)(1+v2)/E2.
+double effective_young_modulus(const Material& a, const Material& b);
+double effective_shear_modulus(const Material& a, const Material& b);
+// beta = ln e / sqrt(ln^2 e + pi^2) (Tsuji et al. 1992 damping ratio), -1 at e = 0.
+double damping_ratio(double restitution);
+
+// Combines two materials: moduli as above; restitution, sliding and rolling
+// friction as the arithmetic mean (identical for equal materials), then any
+// override for that pair.
+PairProperties combine(const Material& a, const Material& b, const std::vector<PairOverride>& overrides,
+                       int index_a, int index_b);
+
+// Row-major table of n x n pair properties for n materials.
+std::vector<PairProperties> pair_table(const std::vector<Material>& materials,
+                                       const std::vector<PairOverride>& overrides);
+
+}  // namespace winnow

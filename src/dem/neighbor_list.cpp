@@ -1,0 +1,256 @@
+#include "dem/neighbor_list.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <thrust/binary_search.h>
+
+#include "core/algorithms.hpp"
+#include "core/parallel_for.hpp"
+#include "core/permute.hpp"
+
+namespace winnow {
+
+namespace {
+
+struct Bounds {
+  Vec3 lo, hi;
+  double max_radius;
+};
+
+struct BoundsOp {
+  WINNOW_HD Bounds operator()(const Bounds& a, const Bounds& b) const {
+    return {{fmin(a.lo.x, b.lo.x), fmin(a.lo.y, b.lo.y), fmin(a.lo.z, b.lo.z)},
+            {fmax(a.hi.x, b.hi.x), fmax(a.hi.y, b.hi.y), fmax(a.hi.z, b.hi.z)},
+            fmax(a.max_radius, b.max_radius)};
+  }
+};
+
+struct ParticleBounds {
+  const Vec3* pos;
+  const double* radius;
+  WINNOW_HD Bounds operator()(std::size_t i) const { return {pos[i], pos[i], radius[i]}; }
+};
+
+struct Displacement2 {
+  const Vec3* pos;
+  const Vec3* ref;
+  WINNOW_HD double operator()(std::size_t i) const { return norm2(pos[i] - ref[i]); }
+};
+
+// Visits every particle j > i in the 27 bins around particle i that lies
+// within the neighbour cutoff r_i + r_j + skin.
+struct BinGrid {
+  const Vec3* pos;
+  const double* radius;
+  const std::uint32_t* keys;
+  const int* cell_start;
+  int nx, ny, nz;
+  double skin;
+
+  template <class Visit>
+  WINNOW_HD void for_each_neighbor(int i, Visit&& visit) const {
+    const std::uint32_t key = keys[i];
+    const int cx = int(key % unsigned(nx));
+    const int cy = int((key / unsigned(nx)) % unsigned(ny));
+    const int cz = int(key / (unsigned(nx) * unsigned(ny)));
+    const Vec3 xi = pos[i];
+    const double ri = radius[i];
+    for (int z = cz - 1; z <= cz + 1; ++z) {
+      if (z < 0 || z >= nz) continue;
+      for (int y = cy - 1; y <= cy + 1; ++y) {
+        if (y < 0 || y >= ny) continue;
+        for (int x = cx - 1; x <= cx + 1; ++x) {
+          if (x < 0 || x >= nx) continue;
+          const unsigned c = (unsigned(z) * unsigned(ny) + unsigned(y)) * unsigned(nx) + unsigned(x);
+          const int end = cell_start[c + 1];
+          for (int j = cell_start[c] > i + 1 ? cell_start[c] : i + 1; j < end; ++j) {
+            const double cut = ri + radius[j] + skin;
+            if (norm2(xi - pos[j]) < cut * cut) visit(j);
+          }
+        }
+      }
+    }
+  }
+};
+
+}  // namespace
+
+bool NeighborList::needs_rebuild(const Particles& p) const {
+  if (!built_ || pos_at_build_.size() != p.size()) return true;
+  if (p.size() == 0) return false;
+  const double max2 = transform_reduce_index(p.size(), Displacement2{p.pos.data(), pos_at_build_.data()}, 0.0, MaxOp{});
+  return max2 > 0.25 * skin_ * skin_;
+}
+
+void NeighborList::bin_and_sort(Particles& p) {
+  const std::size_t n = p.size();
+  const double inf = INFINITY;
+  const Bounds b = transform_reduce_index(n, ParticleBounds{p.pos.data(), p.radius.data()},
+                                          Bounds{{inf, inf, inf}, {-inf, -inf, -inf}, 0.0}, BoundsOp{});
+  for (double v : {b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z})
+    if (!std::isfinite(v))
+      throw std::runtime_error("a particle position is not finite (NaN or infinity): the simulation has "
+                               "become unstable; reduce the time step");
+  // Bins at least one cutoff wide; widened if the particles spread so far
+  // that a dense grid would need more than max(8n, 2^20) bins.
+  double h = 2.0 * b.max_radius + skin_;
+  const double max_cells = std::fmax(8.0 * double(n), double(1 << 20));
+  for (;;) {
+    for (int d = 0; d < 3; ++d) {
+      const double extent = d == 0 ? b.hi.x - b.lo.x : (d == 1 ? b.hi.y - b.lo.y : b.hi.z - b.lo.z);
+      dims_[d] = int(std::floor(extent / h)) + 1;
+    }
+    const double cells = double(dims_[0]) * dims_[1] * dims_[2];
+    if (cells <= max_cells) break;
+    h *= std::cbrt(cells / max_cells) * 1.01;
+  }
+  bin_size_ = h;
+  grid_origin_ = b.lo;
+
+  keys_.resize(n);
+  order_.resize(n);
+  std::uint32_t* keys = keys_.data();
+  int* order = order_.data();
+  const Vec3* pos = p.pos.data();
+  const Vec3 o = grid_origin_;
+  const int nx = dims_[0], ny = dims_[1], nz = dims_[2];
+  parallel_for(n, [=] WINNOW_HD(std::size_t i) {
+    int cx = int((pos[i].x - o.x) / h), cy = int((pos[i].y - o.y) / h), cz = int((pos[i].z - o.z) / h);
+    cx = cx < nx ? cx : nx - 1;
+    cy = cy < ny ? cy : ny - 1;
+    cz = cz < nz ? cz : nz - 1;
+    keys[i] = (unsigned(cz) * unsigned(ny) + unsigned(cy)) * unsigned(nx) + unsigned(cx);
+    order[i] = int(i);
+  });
+  stable_sort_by_key(keys, order, n);
+  p.permute(order_);
+
+  const std::size_t ncells = std::size_t(nx) * ny * nz;
+  cell_start_.resize(ncells + 1);
+  thrust::lower_bound(WINNOW_THRUST_POLICY, keys, keys + n, thrust::counting_iterator<std::uint32_t>(0),
+                      thrust::counting_iterator<std::uint32_t>(std::uint32_t(ncells + 1)), cell_start_.data());
+}
+
+void NeighborList::count_and_fill(Particles& p) {
+  const std::size_t n = p.size();
+  const BinGrid grid{p.pos.data(), p.radius.data(), keys_.data(), cell_start_.data(),
+                     dims_[0],     dims_[1],        dims_[2],     skin_};
+  counts_.resize(n + 1);
+  int* counts = counts_.data();
+  parallel_for(n, [=] WINNOW_HD(std::size_t i) {
+    int c = 0;
+    grid.for_each_neighbor(int(i), [&](int) { ++c; });
+    counts[i] = c;
+  });
+  counts_.resize(n);
+  row_start.resize(n + 1);
+  const int total = exclusive_scan(counts_.data(), row_start.data(), n);
+  copy_host_to_device(row_start.data() + n, &total, sizeof(int));
+
+  partner.resize(std::size_t(total));
+  partner_id.resize(std::size_t(total));
+  int* part = partner.data();
+  std::int64_t* pid = partner_id.data();
+  const int* rows = row_start.data();
+  const std::int64_t* ids = p.id.data();
+  parallel_for(n, [=] WINNOW_HD(std::size_t i) {
+    int k = rows[i];
+    grid.for_each_neighbor(int(i), [&](int j) {
+      part[k] = j;
+      pid[k] = ids[j];
+      ++k;
+    });
+  });
+}
+
+void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
+                                 const DeviceArray<std::int64_t>& old_partner_id,
+                                 const DeviceArray<ContactHistory>& old_history, const Particles& p) {
+  history.resize(partner.size());
+  if (partner.empty()) return;
+  ContactHistory* hist = history.data();
+  const int* rows = row_start.data();
+  const int* part = partner.data();
+  const int* order = order_.data();  // new index -> old index
+  const std::int64_t* ids = p.id.data();
+  const bool had_old = !old_row_start.empty();
+  const int* old_rows = old_row_start.data();
+  const std::int64_t* old_pid = old_partner_id.data();
+  const ContactHistory* old_hist = old_history.data();
+  parallel_for(p.size(), [=] WINNOW_HD(std::size_t i) {
+    for (int k = rows[i]; k < rows[i + 1]; ++k) {
+      ContactHistory h{};
+      if (had_old) {
+        const int j = part[k];
+        const int oi = order[i], oj = order[j];
+        // The old list stored the pair in the row of whichever came first.
+        const int row = oi < oj ? oi : oj;
+        const std::int64_t want = oi < oj ? ids[j] : ids[i];
+        for (int q = old_rows[row]; q < old_rows[row + 1]; ++q)
+          if (old_pid[q] == want) {
+            h = old_hist[q];
+            break;
+          }
+      }
+      hist[k] = h;
+    }
+  });
+}
+
+void NeighborList::build_reverse(std::size_t n) {
+  const std::size_t m = partner.size();
+  DeviceArray<int> keys(partner);
+  reverse_pair.resize(m);
+  int* rp = reverse_pair.data();
+  parallel_for(m, [=] WINNOW_HD(std::size_t k) { rp[k] = int(k); });
+  stable_sort_by_key(keys.data(), rp, m);
+  reverse_start.resize(n + 1);
+  thrust::lower_bound(WINNOW_THRUST_POLICY, keys.data(), keys.data() + m, thrust::counting_iterator<int>(0),
+                      thrust::counting_iterator<int>(int(n + 1)), reverse_start.data());
+}
+
+void NeighborList::rebuild(Particles& p, DeviceArray<ContactHistory>& wall_history, int n_walls) {
+  const std::size_t n = p.size();
+  if (n > std::size_t(2147483647)) throw std::runtime_error("more than 2^31 particles are not supported");
+  DeviceArray<int> old_row_start;
+  DeviceArray<std::int64_t> old_partner_id;
+  DeviceArray<ContactHistory> old_history;
+  if (built_ && row_start.size() == n + 1) {
+    old_row_start.swap(row_start);
+    old_partner_id.swap(partner_id);
+    old_history.swap(history);
+  }
+  if (n == 0) {
+    row_start.resize(1);
+    row_start.fill_zero();
+    reverse_start = row_start;
+    partner.resize(0);
+    partner_id.resize(0);
+    history.resize(0);
+    reverse_pair.resize(0);
+  } else {
+    bin_and_sort(p);
+    if (n_walls > 0) {
+      DeviceArray<ContactHistory> sorted(wall_history.size());
+      const ContactHistory* src = wall_history.data();
+      ContactHistory* dst = sorted.data();
+      const int* order = order_.data();
+      parallel_for(std::size_t(n_walls) * n, [=] WINNOW_HD(std::size_t k) {
+        const std::size_t w = k / n, i = k % n;
+        dst[k] = src[w * n + std::size_t(order[i])];
+      });
+      wall_history.swap(sorted);
+    }
+    count_and_fill(p);
+    carry_history(old_row_start, old_partner_id, old_history, p);
+    build_reverse(n);
+  }
+  pair_force.resize(partner.size());
+  pair_arm.resize(partner.size());
+  pair_rolling.resize(partner.size());
+  pos_at_build_ = p.pos;
+  built_ = true;
+  ++rebuilds_;
+}
+
+}  // namespace winnow

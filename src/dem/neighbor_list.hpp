@@ -1,0 +1,70 @@
+#pragma once
+// Neighbour search on uniform bins (side = largest diameter + skin).
+// Particles are binned by a radix sort of their bin index, which also keeps
+// spatial neighbours close in memory. The half list (j > i in sorted order)
+// holds every pair within r_i + r_j + skin and is rebuilt only when some
+// particle has moved more than half the skin since the last build. Contact
+// history moves to the new list by partner id.
+#include <cstdint>
+
+#include "core/device_array.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/particles.hpp"
+
+namespace winnow {
+
+class NeighborList {
+ public:
+  explicit NeighborList(double skin) : skin_(skin) {}
+
+  // True before the first build and once the largest displacement since the
+  // last build exceeds skin/2.
+  bool needs_rebuild(const Particles& p) const;
+
+  // Sorts the particles by bin (permuting them and the per-particle wall
+  // history, laid out [wall * n + particle]), builds the list and carries the
+  // pair history over.
+  void rebuild(Particles& p, DeviceArray<ContactHistory>& wall_history, int n_walls);
+
+  double skin() const { return skin_; }
+  std::size_t pair_count() const { return partner.size(); }
+  long rebuild_count() const { return rebuilds_; }
+  double bin_size() const { return bin_size_; }
+
+  // Half list in CSR form, row i = pairs (i, j) with j > i.
+  DeviceArray<int> row_start;  // n + 1
+  DeviceArray<int> partner;
+  DeviceArray<std::int64_t> partner_id;
+  DeviceArray<ContactHistory> history;
+  // The same pairs seen from j: reverse_pair[reverse_start[j] ...] lists the
+  // pairs whose partner is j, in a fixed order, so each particle sums its
+  // forces itself (no atomics, same result on any thread count).
+  DeviceArray<int> reverse_start;  // n + 1
+  DeviceArray<int> reverse_pair;
+  // Written by the contact kernel each step, per pair: force on i, the
+  // lever-arm-free torque -n x F_t (times R_i on i, R_j on j), rolling torque on i.
+  DeviceArray<Vec3> pair_force, pair_arm, pair_rolling;
+
+  // Building blocks of rebuild(); public only because CUDA's extended
+  // lambdas may not live in private member functions.
+  void bin_and_sort(Particles& p);
+  void count_and_fill(Particles& p);
+  void carry_history(const DeviceArray<int>& old_row_start, const DeviceArray<std::int64_t>& old_partner_id,
+                     const DeviceArray<ContactHistory>& old_history, const Particles& p);
+  void build_reverse(std::size_t n);
+
+ private:
+  double skin_;
+  bool built_ = false;
+  long rebuilds_ = 0;
+  double bin_size_ = 0.0;
+  Vec3 grid_origin_;
+  int dims_[3] = {0, 0, 0};
+  DeviceArray<Vec3> pos_at_build_;
+  DeviceArray<std::uint32_t> keys_;
+  DeviceArray<int> order_;
+  DeviceArray<int> cell_start_;
+  DeviceArray<int> counts_;
+};
+
+}  // namespace winnow

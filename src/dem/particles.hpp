@@ -1,0 +1,58 @@
+#pragma once
+// Spheres as a structure of arrays in kernel memory. Each particle keeps a
+// stable id across the re-sorting done by the neighbour search.
+#include <cstdint>
+#include <vector>
+
+#include "core/device_array.hpp"
+#include "core/vec3.hpp"
+
+namespace winnow {
+
+// Raw pointers handed to kernels.
+struct ParticleView {
+  Vec3* pos;
+  Vec3* vel;
+  Vec3* omega;
+  Vec3* force;
+  Vec3* torque;
+  Vec3* ext_force;   // hook for external (e.g. fluid) forces, summed each step
+  Vec3* ext_torque;
+  double* radius;
+  double* mass;
+  int* material;
+  std::int64_t* id;
+  std::size_t n;
+};
+
+// Host copy of the particle state (input, output, tests).
+struct HostParticles {
+  std::vector<Vec3> pos, vel, omega, force, torque, ext_force, ext_torque;
+  std::vector<double> radius, mass;
+  std::vector<int> material;
+  std::vector<std::int64_t> id;
+
+  std::size_t size() const { return pos.size(); }
+  // Appends one sphere at rest-state defaults (no force, no spin).
+  void add(Vec3 x, Vec3 v, double r, double density, int material_index, std::int64_t particle_id);
+  // Returns the index of each id (ids need not be dense).
+  std::vector<std::size_t> index_by_id() const;
+};
+
+class Particles {
+ public:
+  void upload(const HostParticles& h);
+  HostParticles download() const;
+  std::size_t size() const { return pos.size(); }
+  ParticleView view();
+
+  // Reorders every per-particle array: new[k] = old[order[k]].
+  void permute(const DeviceArray<int>& order);
+
+  DeviceArray<Vec3> pos, vel, omega, force, torque, ext_force, ext_torque;
+  DeviceArray<double> radius, mass;
+  DeviceArray<int> material;
+  DeviceArray<std::int64_t> id;
+};
+
+}  // namespace winnow

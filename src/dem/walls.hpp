@@ -1,0 +1,72 @@
+#pragma once
+// Analytic walls: infinite planes, bounded (rectangular) planes and solid
+// axis-aligned boxes. A box container is six infinite planes (see the case
+// reader). Each wall has its own material; wall contacts use the same contact
+// law with the wall as a partner of infinite radius and mass.
+#include "core/hd.hpp"
+#include "core/vec3.hpp"
+
+namespace winnow {
+
+enum class WallKind : int { plane = 0, bounded_plane = 1, box_obstacle = 2 };
+
+struct Wall {
+  WallKind kind = WallKind::plane;
+  int material = 0;
+  Vec3 point;    // plane: any point; bounded plane: centre of the rectangle
+  Vec3 normal;   // unit normal (planes)
+  Vec3 axis_u, axis_v;  // bounded plane: unit in-plane axes
+  double half_u = 0.0, half_v = 0.0;  // bounded plane: half side lengths
+  Vec3 lo, hi;   // box obstacle: corners
+};
+
+// Contact between a sphere (centre x, radius r) and a wall: unit normal from
+// the wall towards the centre and the overlap. Returns false when apart.
+WINNOW_HD_INLINE bool wall_contact(const Wall& w, Vec3 x, double r, Vec3& n, double& overlap) {
+  if (w.kind == WallKind::plane) {
+    // Two-sided: the side the centre is on decides the normal.
+    const double d = dot(x - w.point, w.normal);
+    const double ad = fabs(d);
+    if (ad >= r) return false;
+    n = d < 0.0 ? -w.normal : w.normal;
+    overlap = r - ad;
+    return true;
+  }
+  Vec3 closest;
+  if (w.kind == WallKind::bounded_plane) {
+    const Vec3 rel = x - w.point;
+    double a = dot(rel, w.axis_u), b = dot(rel, w.axis_v);
+    a = a < -w.half_u ? -w.half_u : (a > w.half_u ? w.half_u : a);
+    b = b < -w.half_v ? -w.half_v : (b > w.half_v ? w.half_v : b);
+    closest = w.point + a * w.axis_u + b * w.axis_v;
+  } else {
+    closest = {x.x < w.lo.x ? w.lo.x : (x.x > w.hi.x ? w.hi.x : x.x),
+               x.y < w.lo.y ? w.lo.y : (x.y > w.hi.y ? w.hi.y : x.y),
+               x.z < w.lo.z ? w.lo.z : (x.z > w.hi.z ? w.hi.z : x.z)};
+  }
+  const Vec3 diff = x - closest;
+  const double dist2 = norm2(diff);
+  if (dist2 >= r * r) return false;
+  const double dist = sqrt(dist2);
+  if (dist > 0.0) {
+    n = (1.0 / dist) * diff;
+    overlap = r - dist;
+    return true;
+  }
+  if (w.kind == WallKind::bounded_plane) {
+    n = w.normal;  // centre exactly on the sheet
+    overlap = r;
+    return true;
+  }
+  // Centre inside a solid box: push out through the nearest face.
+  const double gaps[6] = {x.x - w.lo.x, w.hi.x - x.x, x.y - w.lo.y, w.hi.y - x.y, x.z - w.lo.z, w.hi.z - x.z};
+  int face = 0;
+  for (int k = 1; k < 6; ++k)
+    if (gaps[k] < gaps[face]) face = k;
+  const double s = (face % 2 == 0) ? -1.0 : 1.0;
+  n = face < 2 ? Vec3{s, 0, 0} : (face < 4 ? Vec3{0, s, 0} : Vec3{0, 0, s});
+  overlap = r + gaps[face];
+  return true;
+}
+
+}  // namespace winnow

@@ -1,0 +1,289 @@
+#include "io/case_file.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <map>
+#include <random>
+
+#include "dem/time_step.hpp"
+#include "io/toml_reader.hpp"
+
+namespace winnow {
+
+namespace {
+
+using MaterialIndex = std::map<std::string, int>;
+
+Vec3 unit(TableReader& r, const char* key) {
+  const Vec3 v = r.vec3(key);
+  const double l = norm(v);
+  if (l <= 0.0) r.fail(key, "must not be the zero vector");
+  return (1.0 / l) * v;
+}
+
+int material_ref(TableReader& r, const MaterialIndex& index, const char* key = "material") {
+  const std::string name = r.string(key);
+  auto it = index.find(name);
+  if (it == index.end()) {
+    std::string known;
+    for (auto& [k, v] : index) known += (known.empty() ? "" : ", ") + k;
+    r.fail(key, fmt::format("no [[material]] named \"{}\" (defined: {})", name, known));
+  }
+  return it->second;
+}
+
+void read_materials(TableReader& top, DemCase& c, MaterialIndex& index) {
+  const toml::array* list = top.table_array("material");
+  if (!list || list->empty()) top.fail_here("at least one [[material]] table is required");
+  for (std::size_t k = 0; k < list->size(); ++k) {
+    TableReader r(*list->get(k)->as_table(), c.file, fmt::format("[[material]] #{}", k + 1));
+    Material m;
+    m.name = r.string("name");
+    if (index.count(m.name)) r.fail("name", fmt::format("material \"{}\" is defined twice", m.name));
+    m.young_modulus = r.number("young_modulus", std::nullopt, positive());
+    m.poisson_ratio = r.number("poisson_ratio", std::nullopt, below(0.0, 0.5));
+    m.density = r.number("density", std::nullopt, positive());
+    m.restitution = r.number("restitution", std::nullopt, in_range(0.0, 1.0));
+    m.friction = r.number("friction", std::nullopt, non_negative());
+    m.rolling_friction = r.number("rolling_friction", 0.0, non_negative());
+    r.finish();
+    index[m.name] = int(c.materials.size());
+    c.materials.push_back(m);
+  }
+}
+
+void read_pairs(TableReader& top, DemCase& c, const MaterialIndex& index) {
+  const toml::array* list = top.table_array("pair");
+  if (!list) return;
+  for (std::size_t k = 0; k < list->size(); ++k) {
+    TableReader r(*list->get(k)->as_table(), c.file, fmt::format("[[pair]] #{}", k + 1));
+    const std::vector<std::string> names = r.string_list("materials");
+    if (names.size() != 2) r.fail("materials", "must name exactly two materials, e.g. [\"glass\", \"steel\"]");
+    PairOverride o;
+    int ids[2];
+    for (int s = 0; s < 2; ++s) {
+      auto it = index.find(names[std::size_t(s)]);
+      if (it == index.end()) r.fail("materials", fmt::format("no [[material]] named \"{}\"", names[std::size_t(s)]));
+      ids[s] = it->second;
+    }
+    o.material_a = ids[0];
+    o.material_b = ids[1];
+    if (r.has("restitution")) o.restitution = r.number("restitution", std::nullopt, in_range(0.0, 1.0));
+    if (r.has("friction")) o.friction = r.number("friction", std::nullopt, non_negative());
+    if (r.has("rolling_friction")) o.rolling_friction = r.number("rolling_friction", std::nullopt, non_negative());
+    r.finish();
+    c.overrides.push_back(o);
+  }
+}
+
+void add_box_planes(DemCase& c, Vec3 lo, Vec3 hi, int material) {
+  const Vec3 normals[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (int d = 0; d < 3; ++d)
+    for (const Vec3& p : {lo, hi}) {
+      Wall w;
+      w.kind = WallKind::plane;
+      w.material = material;
+      w.point = p;
+      w.normal = normals[d];
+      c.walls.push_back(w);
+    }
+}
+
+void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
+  const toml::array* list = top.table_array("wall");
+  if (!list) return;
+  for (std::size_t k = 0; k < list->size(); ++k) {
+    TableReader r(*list->get(k)->as_table(), c.file, fmt::format("[[wall]] #{}", k + 1));
+    const std::string type = r.choice("type", {"plane", "rectangle", "box", "solid_box"}, std::nullopt);
+    const int material = material_ref(r, index);
+    Wall w;
+    w.material = material;
+    if (type == "plane") {
+      w.kind = WallKind::plane;
+      w.point = r.vec3("point");
+      w.normal = unit(r, "normal");
+      c.walls.push_back(w);
+    } else if (type == "rectangle") {
+      w.kind = WallKind::bounded_plane;
+      w.point = r.vec3("center");
+      w.normal = unit(r, "normal");
+      Vec3 u = r.vec3("u");
+      u = u - dot(u, w.normal) * w.normal;
+      if (norm(u) < 1e-12) r.fail("u", "must not be parallel to the normal");
+      w.axis_u = (1.0 / norm(u)) * u;
+      w.axis_v = cross(w.normal, w.axis_u);
+      w.half_u = 0.5 * r.number("length_u", std::nullopt, positive());
+      w.half_v = 0.5 * r.number("length_v", std::nullopt, positive());
+      c.walls.push_back(w);
+    } else {
+      const Vec3 lo = r.vec3("min"), hi = r.vec3("max");
+      if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z)) r.fail("max", "must exceed min in every axis");
+      if (type == "box") {
+        add_box_planes(c, lo, hi, material);
+      } else {
+        w.kind = WallKind::box_obstacle;
+        w.lo = lo;
+        w.hi = hi;
+        c.walls.push_back(w);
+      }
+    }
+    r.finish();
+  }
+}
+
+double read_radius(TableReader& r) {
+  if (r.has("radius") == r.has("diameter")) r.fail_here("give exactly one of 'radius' or 'diameter'");
+  if (r.has("radius")) return r.number("radius", std::nullopt, positive());
+  return 0.5 * r.number("diameter", std::nullopt, positive());
+}
+
+void read_particle_lists(TableReader& top, DemCase& c, const MaterialIndex& index) {
+  const toml::array* list = top.table_array("particles");
+  if (!list) return;
+  for (std::size_t k = 0; k < list->size(); ++k) {
+    TableReader r(*list->get(k)->as_table(), c.file, fmt::format("[[particles]] #{}", k + 1));
+    const int mat = material_ref(r, index);
+    const double radius = read_radius(r);
+    const std::vector<Vec3> x = r.vec3_list("positions");
+    if (x.empty()) r.fail("positions", "must list at least one position");
+    std::vector<Vec3> v(x.size(), r.vec3("velocity", Vec3{}));
+    std::vector<Vec3> w(x.size(), r.vec3("angular_velocity", Vec3{}));
+    if (r.has("velocities")) {
+      v = r.vec3_list("velocities");
+      if (v.size() != x.size()) r.fail("velocities", fmt::format("has {} entries for {} positions", v.size(), x.size()));
+    }
+    if (r.has("angular_velocities")) {
+      w = r.vec3_list("angular_velocities");
+      if (w.size() != x.size())
+        r.fail("angular_velocities", fmt::format("has {} entries for {} positions", w.size(), x.size()));
+    }
+    r.finish();
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      c.particles.add(x[i], v[i], radius, c.materials[std::size_t(mat)].density, mat, std::int64_t(c.particles.size()));
+      c.particles.omega.back() = w[i];
+    }
+  }
+}
+
+void read_lattices(TableReader& top, DemCase& c, const MaterialIndex& index) {
+  const toml::array* list = top.table_array("lattice");
+  if (!list) return;
+  for (std::size_t k = 0; k < list->size(); ++k) {
+    TableReader r(*list->get(k)->as_table(), c.file, fmt::format("[[lattice]] #{}", k + 1));
+    const int mat = material_ref(r, index);
+    const double radius = read_radius(r);
+    const std::array<long, 3> n = r.int3("count", 1);
+    const double spacing = r.number("spacing", std::nullopt, positive());
+    const Vec3 origin = r.vec3("origin");
+    const double jitter = r.number("jitter", 0.0, non_negative());
+    const long seed = r.integer("seed", 1, 0);
+    const Vec3 vel = r.vec3("velocity", Vec3{});
+    r.finish();
+    if (spacing < 2.0 * radius + 2.0 * jitter)
+      r.fail("spacing", fmt::format("{} m is less than the diameter {} m plus twice the jitter {} m: spheres "
+                                    "would start overlapping",
+                                    spacing, 2.0 * radius, jitter));
+    std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
+    std::uniform_real_distribution<double> u(-jitter, jitter);
+    for (long iz = 0; iz < n[2]; ++iz)
+      for (long iy = 0; iy < n[1]; ++iy)
+        for (long ix = 0; ix < n[0]; ++ix) {
+          Vec3 x = origin + Vec3{double(ix) * spacing, double(iy) * spacing, double(iz) * spacing};
+          if (jitter > 0.0) x += Vec3{u(rng), u(rng), u(rng)};
+          c.particles.add(x, vel, radius, c.materials[std::size_t(mat)].density, mat,
+                          std::int64_t(c.particles.size()));
+        }
+  }
+}
+
+void read_simulation(TableReader& top, DemCase& c, double& user_dt, double& fraction) {
+  const toml::table* t = top.table("simulation");
+  if (!t) top.fail_here("the [simulation] table is required (it holds end_time)");
+  TableReader r(*t, c.file, "[simulation]");
+  c.end_time = r.number("end_time", std::nullopt, positive());
+  user_dt = r.number("time_step", 0.0, non_negative());
+  fraction = r.number("rayleigh_fraction", default_rayleigh_fraction, in_range(1e-6, 1.0));
+  c.settings.gravity = r.vec3("gravity", Vec3{0.0, 0.0, -9.81});
+  r.finish();
+}
+
+void read_contact(TableReader& top, DemCase& c) {
+  const toml::table* t = top.table("contact");
+  if (!t) return;
+  TableReader r(*t, c.file, "[contact]");
+  const std::string rolling =
+      r.choice("rolling_resistance", {"none", "constant_torque", "elastic_plastic"}, std::string("none"));
+  c.settings.contact.rolling = rolling == "none"              ? RollingModel::none
+                               : rolling == "constant_torque" ? RollingModel::constant_torque
+                                                              : RollingModel::elastic_plastic;
+  c.settings.contact.rolling_damping = r.number("rolling_damping", 0.3, non_negative());
+  c.settings.contact.allow_attraction = r.boolean("attractive_normal_force", false);
+  r.finish();
+}
+
+void read_neighbor(TableReader& top, DemCase& c, double largest_diameter) {
+  c.settings.skin = 0.25 * largest_diameter;
+  const toml::table* t = top.table("neighbor");
+  if (!t) return;
+  TableReader r(*t, c.file, "[neighbor]");
+  c.settings.skin = r.number("skin", c.settings.skin, positive());
+  r.finish();
+}
+
+void read_output(TableReader& top, DemCase& c) {
+  const std::filesystem::path case_dir = std::filesystem::path(c.file).parent_path();
+  c.output.directory = (case_dir / "results").string();
+  const toml::table* t = top.table("output");
+  if (!t) return;
+  TableReader r(*t, c.file, "[output]");
+  const std::string dir = r.string("directory", std::string("results"));
+  c.output.directory = std::filesystem::path(dir).is_absolute() ? dir : (case_dir / dir).string();
+  c.output.interval = r.number("interval", 0.0, non_negative());
+  c.output.progress_interval = r.number("progress_interval", 2.0, positive());
+  r.finish();
+}
+
+}  // namespace
+
+DemCase read_dem_case(const std::string& path) {
+  DemCase c;
+  c.file = path;
+  c.name = std::filesystem::absolute(path).parent_path().filename().string();
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    if (b.line == 0) throw CaseError(fmt::format("{}: cannot read the case file: {}", path, e.description()));
+    throw CaseError(fmt::format("{}:{}:{}: TOML syntax error: {}", path, b.line, b.column, e.description()));
+  }
+  TableReader top(root, path, "case file");
+  double user_dt = 0.0, fraction = default_rayleigh_fraction;
+  MaterialIndex index;
+  read_simulation(top, c, user_dt, fraction);
+  read_materials(top, c, index);
+  read_pairs(top, c, index);
+  read_contact(top, c);
+  read_walls(top, c, index);
+  read_particle_lists(top, c, index);
+  read_lattices(top, c, index);
+  if (c.particles.size() == 0) top.fail_here("no particles: add a [[particles]] or [[lattice]] table");
+  double largest = 0.0;
+  for (double r : c.particles.radius) largest = std::fmax(largest, 2.0 * r);
+  read_neighbor(top, c, largest);
+  read_output(top, c);
+  top.finish();
+
+  c.rayleigh_time = smallest_rayleigh_time(c.particles, c.materials);
+  try {
+    c.settings.time_step = choose_time_step(user_dt, fraction, c.rayleigh_time);
+  } catch (const std::invalid_argument& e) {
+    const toml::node* n = root["simulation"]["time_step"].node();
+    const auto& b = n->source().begin;
+    throw CaseError(fmt::format("{}:{}:{}: [simulation] time_step: {}", path, b.line, b.column, e.what()));
+  }
+  return c;
+}
+
+}  // namespace winnow

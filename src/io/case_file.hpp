@@ -1,0 +1,35 @@
+#pragma once
+// A DEM case read from a TOML file (keys documented in docs/case-file.md).
+#include <string>
+#include <vector>
+
+#include "dem/dem_system.hpp"
+#include "dem/material.hpp"
+#include "dem/particles.hpp"
+#include "dem/walls.hpp"
+
+namespace winnow {
+
+struct OutputSettings {
+  std::string directory;            // absolute or relative to the working directory
+  double interval = 0.0;            // simulated seconds between VTK frames; 0 = first and last only
+  double progress_interval = 2.0;   // wall-clock seconds between progress lines
+};
+
+struct DemCase {
+  std::string file;
+  std::string name;  // case folder name, used in messages
+  std::vector<Material> materials;
+  std::vector<PairOverride> overrides;
+  std::vector<Wall> walls;
+  HostParticles particles;
+  DemSettings settings;  // time step already chosen and checked
+  double end_time = 0.0;
+  double rayleigh_time = 0.0;  // of the smallest particle
+  OutputSettings output;
+};
+
+// Throws CaseError ("file:line:column: [table] key: what is wrong") on bad input.
+DemCase read_dem_case(const std::string& path);
+
+}  // namespace winnow

@@ -1,0 +1,100 @@
+#include "io/dem_run.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <stdexcept>
+
+#include "core/device_memory.hpp"
+#include "io/progress.hpp"
+#include "io/vtk_writer.hpp"
+
+namespace winnow {
+
+namespace {
+
+class FrameWriter {
+ public:
+  explicit FrameWriter(const std::string& dir) : dir_(dir), series_((std::filesystem::path(dir) / "particles.pvd").string()) {
+    std::filesystem::create_directories(dir);
+  }
+  void write(DemSystem& sys) {
+    const std::string name = fmt::format("particles_{:06d}.vtp", frames_);
+    write_particles_vtp((std::filesystem::path(dir_) / name).string(), sys.particles_by_id());
+    series_.add(sys.time(), name);
+    ++frames_;
+  }
+  int frames() const { return frames_; }
+
+ private:
+  std::string dir_;
+  PvdSeries series_;
+  int frames_ = 0;
+};
+
+void check_finite(const Diagnostics& d, const DemSystem& sys, double rayleigh) {
+  if (std::isfinite(d.kinetic_energy)) return;
+  throw std::runtime_error(fmt::format(
+      "the simulation became unstable at t = {:.6g} s (step {}): the kinetic energy is not finite. The time step "
+      "{:.4g} s is {:.0f}% of the Rayleigh time {:.4g} s; reduce [simulation] time_step or rayleigh_fraction, or "
+      "check for particles created overlapping each other or a wall.",
+      sys.time(), sys.step_count(), sys.time_step(), 100.0 * sys.time_step() / rayleigh, rayleigh));
+}
+
+std::string status(const Diagnostics& d) {
+  return fmt::format("KE {:.3e} J | max overlap {:.2f}% d | contacts {}", d.kinetic_energy,
+                     100.0 * d.max_overlap_ratio, d.particle_contacts + d.wall_contacts);
+}
+
+}  // namespace
+
+RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* log) {
+  const double end_time = options.end_time > 0.0 ? options.end_time : c.end_time;
+  const std::string dir = options.output_directory.empty() ? c.output.directory : options.output_directory;
+  DemSystem sys(c.particles, c.walls, c.materials, c.overrides, c.settings);
+  const double dt = sys.time_step();
+  const long total = long(std::ceil(end_time / dt - 1e-9));
+  std::fprintf(log,
+               "winnow dem: case '%s' | %zu particles, %zu walls, %zu materials | dt = %.4g s (%.1f%% of Rayleigh "
+               "time %.4g s) | %ld steps to t = %.4g s | backend %s x%d\n",
+               c.name.c_str(), c.particles.size(), c.walls.size(), c.materials.size(), dt, 100.0 * dt / c.rayleigh_time,
+               c.rayleigh_time, total, end_time, backend_name(), backend_parallelism());
+  std::fprintf(log, "output: %s/particles.pvd (open in ParaView)\n", dir.c_str());
+
+  FrameWriter frames(dir);
+  frames.write(sys);
+  Progress progress(end_time, c.output.progress_interval, log);
+  double next_frame = c.output.interval;
+  Diagnostics d;
+  for (long s = 1; s <= total; ++s) {
+    sys.step();
+    const bool last = s == total;
+    if (c.output.interval > 0.0 && sys.time() >= next_frame - 0.5 * dt && !last) {
+      frames.write(sys);
+      while (next_frame <= sys.time() + 0.5 * dt) next_frame += c.output.interval;
+    }
+    if (s % 32 == 0 && !last && progress.due()) {
+      d = sys.diagnostics();
+      check_finite(d, sys, c.rayleigh_time);
+      progress.update(sys.time(), sys.step_count(), status(d), true);
+    }
+  }
+  frames.write(sys);
+  d = sys.diagnostics();
+  check_finite(d, sys, c.rayleigh_time);
+  progress.finish(sys.time(), sys.step_count(), status(d));
+
+  RunSummary r;
+  r.steps = sys.step_count();
+  r.sim_time = sys.time();
+  r.wall_seconds = progress.elapsed();
+  r.frames = frames.frames();
+  r.rebuilds = sys.neighbors().rebuild_count();
+  r.final_state = d;
+  r.output_directory = dir;
+  std::fprintf(log, "done: %ld steps in %s, %d frames, %ld neighbour-list builds\n", r.steps,
+               format_duration(r.wall_seconds).c_str(), r.frames, r.rebuilds);
+  return r;
+}
+
+}  // namespace winnow

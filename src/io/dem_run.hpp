@@ -1,0 +1,29 @@
+#pragma once
+// `winnow dem CASE`: runs a DEM case to its end time, writing VTK frames and
+// a progress line.
+#include <cstdio>
+#include <string>
+
+#include "dem/diagnostics.hpp"
+#include "io/case_file.hpp"
+
+namespace winnow {
+
+struct RunOptions {
+  std::string output_directory;  // overrides [output] directory when not empty
+  double end_time = 0.0;         // overrides [simulation] end_time when > 0
+};
+
+struct RunSummary {
+  long steps = 0;
+  double sim_time = 0.0;
+  double wall_seconds = 0.0;
+  int frames = 0;
+  long rebuilds = 0;
+  Diagnostics final_state;
+  std::string output_directory;
+};
+
+RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* log);
+
+}  // namespace winnow

@@ -1,0 +1,56 @@
+#include "io/progress.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+#include <unistd.h>
+
+namespace winnow {
+
+std::string format_duration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "--:--";
+  const long s = long(std::lround(seconds));
+  if (s >= 3600) return fmt::format("{}:{:02}:{:02}", s / 3600, (s / 60) % 60, s % 60);
+  return fmt::format("{}:{:02}", s / 60, s % 60);
+}
+
+Progress::Progress(double end_time, double interval_seconds, std::FILE* out)
+    : end_time_(end_time), interval_(interval_seconds), out_(out), tty_(isatty(fileno(out)) != 0),
+      start_(clock::now()), last_(start_) {}
+
+double Progress::elapsed() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
+
+bool Progress::due() const { return std::chrono::duration<double>(clock::now() - last_).count() >= interval_; }
+
+std::string Progress::line(double sim_time, long steps, const std::string& extra) const {
+  const double wall = elapsed();
+  const double frac = end_time_ > 0 ? sim_time / end_time_ : 1.0;
+  const double eta = frac > 0 ? wall * (1.0 - frac) / frac : NAN;
+  return fmt::format("t = {:.4g} / {:.4g} s ({:5.1f}%) | step {} | {:.0f} steps/s | elapsed {} | ETA {}{}", sim_time,
+                     end_time_, 100.0 * frac, steps, rate_, format_duration(wall), format_duration(eta),
+                     extra.empty() ? "" : " | " + extra);
+}
+
+void Progress::update(double sim_time, long steps, const std::string& extra, bool force) {
+  const auto now = clock::now();
+  const double since = std::chrono::duration<double>(now - last_).count();
+  if (!force && since < interval_) return;
+  if (since > 0) rate_ = double(steps - last_steps_) / since;
+  last_ = now;
+  last_steps_ = steps;
+  const std::string l = line(sim_time, steps, extra);
+  if (tty_)
+    std::fprintf(out_, "\r\033[K%s", l.c_str());
+  else
+    std::fprintf(out_, "%s\n", l.c_str());
+  std::fflush(out_);
+}
+
+void Progress::finish(double sim_time, long steps, const std::string& extra) {
+  const double wall = elapsed();
+  rate_ = wall > 0 ? double(steps) / wall : 0.0;
+  const std::string l = line(sim_time, steps, extra);
+  std::fprintf(out_, tty_ ? "\r\033[K%s\n" : "%s\n", l.c_str());
+  std::fflush(out_);
+}
+
+}  // namespace winnow

@@ -1,0 +1,37 @@
+#pragma once
+// One progress line for long runs: simulated time, steps per second, ETA.
+// On a terminal the line is redrawn in place; in a log a new line is printed
+// at each interval.
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+namespace winnow {
+
+class Progress {
+ public:
+  Progress(double end_time, double interval_seconds, std::FILE* out);
+  // Prints if the interval has passed since the last line (or `force`).
+  void update(double sim_time, long steps, const std::string& extra, bool force = false);
+  void finish(double sim_time, long steps, const std::string& extra);
+  double elapsed() const;
+  // True once the interval has passed since the last printed line.
+  bool due() const;
+
+ private:
+  std::string line(double sim_time, long steps, const std::string& extra) const;
+
+  using clock = std::chrono::steady_clock;
+  double end_time_;
+  double interval_;
+  std::FILE* out_;
+  bool tty_;
+  clock::time_point start_, last_;
+  long last_steps_ = 0;
+  double rate_ = 0.0;
+};
+
+// "1:02:03" / "2:03"
+std::string format_duration(double seconds);
+
+}  // namespace winnow

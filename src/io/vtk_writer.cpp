@@ -1,0 +1,100 @@
+#include "io/vtk_writer.hpp"
+
+#include <cstdint>
+#include <cstdio>
+#include <fmt/format.h>
+#include <stdexcept>
+#include <cerrno>
+#include <cstring>
+
+namespace winnow {
+
+namespace {
+
+struct AppendedArray {
+  std::string name, type;
+  int components;
+  std::string bytes;
+};
+
+template <class T>
+AppendedArray make_array(std::string name, std::string type, int components, const T* data, std::size_t count) {
+  return {std::move(name), std::move(type), components,
+          std::string(reinterpret_cast<const char*>(data), count * sizeof(T))};
+}
+
+std::string header_entry(const AppendedArray& a, std::uint64_t offset) {
+  return fmt::format(
+      "<DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"appended\" offset=\"{}\"/>\n", a.type,
+      a.name, a.components, offset);
+}
+
+}  // namespace
+
+void write_file_atomically(const std::string& path, const std::string& content) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error(fmt::format("cannot write {}: {}", tmp, std::strerror(errno)));
+  const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size();
+  if (std::fclose(f) != 0 || !ok) throw std::runtime_error(fmt::format("cannot write {} (disk full?)", tmp));
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error(fmt::format("cannot rename {} to {}: {}", tmp, path, std::strerror(errno)));
+}
+
+void write_particles_vtp(const std::string& path, const HostParticles& p) {
+  const std::size_t n = p.size();
+  std::vector<std::int64_t> connectivity(n), offsets(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    connectivity[i] = std::int64_t(i);
+    offsets[i] = std::int64_t(i + 1);
+  }
+  std::vector<AppendedArray> point_data = {
+      make_array("id", "Int64", 1, p.id.data(), n),
+      make_array("type", "Int32", 1, p.material.data(), n),
+      make_array("radius", "Float64", 1, p.radius.data(), n),
+      make_array("velocity", "Float64", 3, p.vel.data(), n),
+      make_array("angular_velocity", "Float64", 3, p.omega.data(), n),
+      make_array("force", "Float64", 3, p.force.data(), n),
+  };
+  const AppendedArray points = make_array("position", "Float64", 3, p.pos.data(), n);
+  const AppendedArray conn = make_array("connectivity", "Int64", 1, connectivity.data(), n);
+  const AppendedArray offs = make_array("offsets", "Int64", 1, offsets.data(), n);
+
+  std::string xml;
+  std::string blob;
+  auto add = [&](const AppendedArray& a) {
+    xml += header_entry(a, blob.size());
+    const std::uint64_t len = a.bytes.size();
+    blob.append(reinterpret_cast<const char*>(&len), sizeof(len));
+    blob += a.bytes;
+  };
+  xml += "<?xml version=\"1.0\"?>\n";
+  xml += "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
+  xml += "<PolyData>\n";
+  xml += fmt::format(
+      "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" "
+      "NumberOfPolys=\"0\">\n",
+      n, n);
+  xml += "<PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
+  for (const AppendedArray& a : point_data) add(a);
+  xml += "</PointData>\n<Points>\n";
+  add(points);
+  xml += "</Points>\n<Verts>\n";
+  add(conn);
+  add(offs);
+  xml += "</Verts>\n</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_";
+  xml += blob;
+  xml += "\n</AppendedData>\n</VTKFile>\n";
+  write_file_atomically(path, xml);
+}
+
+void PvdSeries::add(double time, const std::string& file) {
+  frames_.emplace_back(time, file);
+  std::string xml = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n<Collection>\n";
+  for (const auto& [t, f] : frames_)
+    xml += fmt::format("<DataSet timestep=\"{:.9g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, f);
+  xml += "</Collection>\n</VTKFile>\n";
+  write_file_atomically(path_, xml);
+}
+
+}  // namespace winnow

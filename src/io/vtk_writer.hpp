@@ -1,0 +1,29 @@
+#pragma once
+// VTK XML output that ParaView opens: particles as PolyData (.vtp, appended
+// raw binary) and a .pvd collection that makes the frames a time series.
+#include <string>
+#include <vector>
+
+#include "dem/particles.hpp"
+
+namespace winnow {
+
+void write_particles_vtp(const std::string& path, const HostParticles& p);
+
+// A .pvd time series, rewritten (atomically) each time a frame is added.
+class PvdSeries {
+ public:
+  explicit PvdSeries(std::string path) : path_(std::move(path)) {}
+  // `file` is relative to the .pvd's folder.
+  void add(double time, const std::string& file);
+
+ private:
+  std::string path_;
+  std::vector<std::pair<double, std::string>> frames_;
+};
+
+// Writes `content` to `path` through a temporary file and a rename, so a
+// reader never sees a half-written file.
+void write_file_atomically(const std::string& path, const std::string& content);
+
+}  // namespace winnow

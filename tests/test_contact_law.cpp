@@ -1,0 +1,3 @@
+#include <gtest/gtest.h>
+#include "dem/contact_law.hpp"
+TEST(Placeholder, Builds) { SUCCEED(); }
