@@ -8,9 +8,9 @@
 // Tangential:  F_t = -S_t xi - g_t v_t,                  S_t = 8 G* sqrt(R* d)
 // Damping:     g_{n,t} = -2 sqrt(5/6) beta sqrt(S_{n,t} m*),  beta = ln e / sqrt(ln^2 e + pi^2)
 // (Tsuji et al. 1992; Di Renzo & Di Maio 2004; as implemented by LIGGGHTS and EDEM.)
-// The tangential spring xi is rotated into the current contact plane each step
-// and, when |S_t xi| exceeds mu |F_n|, truncated to the Coulomb limit (then the
-// contact slides and no tangential damping acts).
+// The tangential spring xi is rotated into the current contact plane each step;
+// when |F_t| would exceed mu |F_n| the force is truncated to the Coulomb limit
+// and the spring reset to match it, so |F_t| <= mu |F_n| always holds.
 #include "core/hd.hpp"
 #include "core/vec3.hpp"
 #include "dem/pair_properties.hpp"
@@ -70,14 +70,14 @@ WINNOW_HD_INLINE Vec3 tangential_force(const ContactGeometry& g, const PairPrope
                                        Vec3& shear) {
   shear = rotate_into_plane(shear, g.normal);
   shear += dt * vt;
-  Vec3 ft = -stiffness * shear;
-  const double spring = norm(ft);
+  Vec3 ft = -stiffness * shear - damping * vt;
+  const double magnitude = norm(ft);
   const double limit = p.friction * fabs(normal_magnitude);
-  if (spring > limit) {
-    ft = (spring > 0.0 ? limit / spring : 0.0) * ft;
-    shear = (stiffness > 0.0 ? -1.0 / stiffness : 0.0) * ft;
-  } else {
-    ft -= damping * vt;
+  if (magnitude > limit) {
+    // Sliding: the whole force (spring and dashpot) sits on the Coulomb limit
+    // and the spring is reset to what that force implies (as LAMMPS does).
+    ft = (limit / magnitude) * ft;
+    shear = stiffness > 0.0 ? (-1.0 / stiffness) * (ft + damping * vt) : Vec3{};
   }
   return ft;
 }
@@ -95,15 +95,17 @@ WINNOW_HD_INLINE Vec3 rolling_torque(const ContactGeometry& g, const PairPropert
     // Ai et al. (2011), Eqs. 13-17: k_r = 2.25 k_n mu_r^2 R*^2 with k_n the
     // secant Hertz stiffness F_el/overlap.
     const double kr = 2.25 * kn_secant * p.rolling_friction * p.rolling_friction * g.r_eff * g.r_eff;
+    const double cr = s.rolling_damping * 2.0 * sqrt(g.rolling_inertia * kr);
     spring = rotate_into_plane(spring, g.normal);
     spring -= (kr * dt) * wr;
-    const double m = norm(spring);
-    if (m > limit) {
-      spring = (limit / m) * spring;
-      return spring;
+    Vec3 m = spring - cr * wr;
+    const double magnitude = norm(m);
+    if (magnitude > limit) {
+      // Fully mobilised: the torque sits on the plastic limit.
+      m = (limit / magnitude) * m;
+      spring = m + cr * wr;
     }
-    const double cr = s.rolling_damping * 2.0 * sqrt(g.rolling_inertia * kr);
-    return spring - cr * wr;
+    return m;
   }
   return Vec3{};
 }

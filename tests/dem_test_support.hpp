@@ -1,0 +1,83 @@
+#pragma once
+// Builders for DEM verification tests: materials, walls and small scenes.
+#include <cmath>
+#include <vector>
+
+#include "dem/dem_system.hpp"
+
+namespace winnow::test {
+
+constexpr double pi = 3.14159265358979323846;
+
+inline Material material(double young, double poisson, double density, double restitution, double friction,
+                         double rolling_friction = 0.0) {
+  Material m;
+  m.name = "m";
+  m.young_modulus = young;
+  m.poisson_ratio = poisson;
+  m.density = density;
+  m.restitution = restitution;
+  m.friction = friction;
+  m.rolling_friction = rolling_friction;
+  return m;
+}
+
+// A wall that does not deform: its compliance drops out of 1/E* and 1/G*.
+inline Material rigid_like(const Material& partner) {
+  Material m = partner;
+  m.young_modulus = 1e40;
+  return m;
+}
+
+inline Wall plane(Vec3 point, Vec3 normal, int material) {
+  Wall w;
+  w.kind = WallKind::plane;
+  w.point = point;
+  w.normal = normal;
+  w.material = material;
+  return w;
+}
+
+inline double sphere_mass(double density, double r) { return density * 4.0 / 3.0 * pi * r * r * r; }
+
+struct Scene {
+  std::vector<Material> materials;
+  std::vector<PairOverride> overrides;
+  std::vector<Wall> walls;
+  HostParticles particles;
+  DemSettings settings;
+
+  Scene() {
+    settings.gravity = {0, 0, 0};
+    settings.skin = 0.0;
+  }
+  void add_sphere(Vec3 x, Vec3 v, double r, int mat = 0, Vec3 w = {}) {
+    particles.add(x, v, r, materials.at(std::size_t(mat)).density, mat, std::int64_t(particles.size()));
+    particles.omega.back() = w;
+  }
+  DemSystem make() const {
+    DemSettings s = settings;
+    if (s.skin <= 0.0) {
+      double rmax = 0.0;
+      for (double r : particles.radius) rmax = std::fmax(rmax, r);
+      s.skin = 0.5 * rmax;
+    }
+    return DemSystem(particles, walls, materials, overrides, s);
+  }
+};
+
+// Elastic Hertz impact at relative normal speed v (Johnson 1985):
+// d_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5), F_max = 4/3 E* sqrt(R*) d_max^(3/2),
+// t_c = 2.87 (m*^2 / (R* E*^2 v))^(1/5).
+struct HertzImpact {
+  double max_overlap, max_force, duration;
+};
+inline HertzImpact hertz_impact(double m_eff, double r_eff, double e_star, double v) {
+  HertzImpact h;
+  h.max_overlap = std::pow(15.0 * m_eff * v * v / (16.0 * e_star * std::sqrt(r_eff)), 0.4);
+  h.max_force = 4.0 / 3.0 * e_star * std::sqrt(r_eff) * std::pow(h.max_overlap, 1.5);
+  h.duration = 2.87 * std::pow(m_eff * m_eff / (r_eff * e_star * e_star * v), 0.2);
+  return h;
+}
+
+}  // namespace winnow::test

@@ -1,0 +1,251 @@
+// Chung & Ooi (2011) benchmark tests 1-4 (Granular Matter 13:643-656):
+// head-on impacts against Hertz theory, restitution sweep, oblique impacts.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "dem_test_support.hpp"
+#include "dem/material.hpp"
+
+using namespace winnow;
+using namespace winnow::test;
+
+namespace {
+
+// What one impact looked like, measured on particle 0.
+struct ImpactRecord {
+  double max_overlap = 0.0, max_force = 0.0;
+  double t_start = -1.0, t_end = -1.0;  // linearly interpolated zero crossings of the overlap
+  Vec3 vel, omega;                       // after separation
+};
+
+// Steps until particle 0 has touched and left its partner (another sphere of
+// radius r1 when two_spheres, else the plane z = 0).
+ImpactRecord record_impact(DemSystem& sys, bool two_spheres, long max_steps) {
+  ImpactRecord rec;
+  auto overlap_of = [&](const HostParticles& p) {
+    if (two_spheres) return p.radius[0] + p.radius[1] - norm(p.pos[0] - p.pos[1]);
+    return p.radius[0] - p.pos[0].z;
+  };
+  HostParticles p = sys.particles_by_id();
+  double prev = overlap_of(p);
+  double t_prev = sys.time();
+  for (long s = 0; s < max_steps; ++s) {
+    sys.step();
+    p = sys.particles_by_id();
+    const double ov = overlap_of(p);
+    const double t = sys.time();
+    if (ov > 0.0 && prev <= 0.0 && rec.t_start < 0.0) rec.t_start = t_prev + (t - t_prev) * (-prev) / (ov - prev);
+    if (ov > 0.0) {
+      rec.max_overlap = std::fmax(rec.max_overlap, ov);
+      rec.max_force = std::fmax(rec.max_force, norm(p.force[0]));
+    }
+    if (ov <= 0.0 && prev > 0.0) {
+      rec.t_end = t_prev + (t - t_prev) * prev / (prev - ov);
+      rec.vel = p.vel[0];
+      rec.omega = p.omega[0];
+      return rec;
+    }
+    prev = ov;
+    t_prev = t;
+  }
+  ADD_FAILURE() << "the impact did not end within " << max_steps << " steps";
+  return rec;
+}
+
+}  // namespace
+
+// Test 1: two glass spheres, R = 10 mm, head-on at 10 m/s each (E 48 GPa,
+// nu 0.20, rho 2800). Hertz: d_max 274 um, F_max 10.70 kN, t_c 40.4 us.
+TEST(ChungOoi, Test1HeadOnSphereSphereMatchesHertzWithin1Percent) {
+  Scene s;
+  s.materials.push_back(material(48e9, 0.20, 2800.0, 1.0, 0.0));
+  const double r = 0.010, v = 10.0;
+  s.add_sphere({-r - 1e-6, 0, 0}, {v, 0, 0}, r);
+  s.add_sphere({r + 1e-6, 0, 0}, {-v, 0, 0}, r);
+  const double m = sphere_mass(2800.0, r);
+  const double e_star = effective_young_modulus(s.materials[0], s.materials[0]);
+  const HertzImpact h = hertz_impact(0.5 * m, 0.5 * r, e_star, 2.0 * v);
+  s.settings.time_step = h.duration / 2000.0;
+  DemSystem sys = s.make();
+  const ImpactRecord rec = record_impact(sys, true, 10000);
+
+  EXPECT_NEAR(rec.max_overlap, h.max_overlap, 0.01 * h.max_overlap);
+  EXPECT_NEAR(rec.max_force, h.max_force, 0.01 * h.max_force);
+  EXPECT_NEAR(rec.t_end - rec.t_start, h.duration, 0.01 * h.duration);
+  // Cross-check of the theory itself against the published figures.
+  EXPECT_NEAR(h.max_overlap, 274e-6, 0.01 * 274e-6);
+  EXPECT_NEAR(h.max_force, 10.70e3, 0.01 * 10.70e3);
+  EXPECT_NEAR(h.duration, 40.4e-6, 0.01 * 40.4e-6);
+  // Elastic: the spheres separate at the speed they met.
+  EXPECT_NEAR(-rec.vel.x, v, 1e-3 * v);
+}
+
+// Test 2: aluminium sphere (E 70 GPa, nu 0.30, rho 2699), R = 0.1 m, onto a
+// rigid plane at 0.2 m/s. Hertz: d_max 49.7 um, F_max 11.37 kN, t_c 0.732 ms.
+TEST(ChungOoi, Test2SpherePlaneMatchesHertzWithin1Percent) {
+  Scene s;
+  s.materials.push_back(material(70e9, 0.30, 2699.0, 1.0, 0.0));
+  s.materials.push_back(rigid_like(s.materials[0]));
+  s.walls.push_back(plane({0, 0, 0}, {0, 0, 1}, 1));
+  const double r = 0.1, v = 0.2;
+  s.add_sphere({0, 0, r + 1e-7}, {0, 0, -v}, r);
+  const double e_star = effective_young_modulus(s.materials[0], s.materials[1]);
+  EXPECT_NEAR(e_star, 70e9 / (1.0 - 0.09), 1e-6 * e_star);
+  const HertzImpact h = hertz_impact(sphere_mass(2699.0, r), r, e_star, v);
+  s.settings.time_step = h.duration / 2000.0;
+  DemSystem sys = s.make();
+  const ImpactRecord rec = record_impact(sys, false, 10000);
+
+  EXPECT_NEAR(rec.max_overlap, h.max_overlap, 0.01 * h.max_overlap);
+  EXPECT_NEAR(rec.max_force, h.max_force, 0.01 * h.max_force);
+  EXPECT_NEAR(rec.t_end - rec.t_start, h.duration, 0.01 * h.duration);
+  EXPECT_NEAR(h.max_overlap, 49.7e-6, 0.01 * 49.7e-6);
+  EXPECT_NEAR(h.max_force, 11.37e3, 0.01 * 11.37e3);
+  EXPECT_NEAR(h.duration, 0.732e-3, 0.01 * 0.732e-3);
+  EXPECT_NEAR(rec.vel.z, v, 1e-3 * v);
+}
+
+namespace {
+
+// Rebound restitution of an alumina sphere (R 2.5 mm, E 380 GPa, nu 0.23,
+// rho 4000) dropped normally onto an alumina plane at 3.9 m/s.
+double rebound_restitution(double e_in, bool attractive) {
+  Scene s;
+  s.materials.push_back(material(380e9, 0.23, 4000.0, e_in, 0.0));
+  s.walls.push_back(plane({0, 0, 0}, {0, 0, 1}, 0));
+  s.settings.contact.allow_attraction = attractive;
+  const double r = 2.5e-3, v = 3.9;
+  s.add_sphere({0, 0, r + 1e-9}, {0, 0, -v}, r);
+  const double e_star = effective_young_modulus(s.materials[0], s.materials[0]);
+  const HertzImpact h = hertz_impact(sphere_mass(4000.0, r), r, e_star, v);
+  s.settings.time_step = h.duration / 2000.0;
+  DemSystem sys = s.make();
+  const ImpactRecord rec = record_impact(sys, false, 20000);
+  return rec.vel.z / v;
+}
+
+// Independent reference: the same damped Hertz law for one degree of freedom,
+// integrated by classical RK4 in dimensionless form (m = k = v0 = 1).
+double reference_restitution(double e_in, bool attractive) {
+  const double beta = damping_ratio(e_in);
+  const double c = -2.0 * std::sqrt(5.0 / 6.0) * beta;
+  auto acc = [&](double d, double v) {
+    if (d <= 0.0) return 0.0;
+    const double sn = 1.5 * std::sqrt(d);  // S_n / (4/3 E* sqrt R) = 1.5 sqrt(d)
+    double f = std::pow(d, 1.5) + c * std::sqrt(sn) * v;
+    if (!attractive && f < 0.0) f = 0.0;
+    return -f;
+  };
+  const double h = 2e-5;
+  double d = 0.0, v = 1.0;
+  for (long k = 0; k < 10000000; ++k) {
+    const double k1d = v, k1v = acc(d, v);
+    const double k2d = v + 0.5 * h * k1v, k2v = acc(d + 0.5 * h * k1d, v + 0.5 * h * k1v);
+    const double k3d = v + 0.5 * h * k2v, k3v = acc(d + 0.5 * h * k2d, v + 0.5 * h * k2v);
+    const double k4d = v + h * k3v, k4v = acc(d + h * k3d, v + h * k3v);
+    d += h * (k1d + 2 * k2d + 2 * k3d + k4d) / 6.0;
+    v += h * (k1v + 2 * k2v + 2 * k3v + k4v) / 6.0;
+    if (d <= 0.0 && k > 10) return -v;
+  }
+  return NAN;
+}
+
+}  // namespace
+
+// Test 3: restitution sweep. With the default non-attractive normal force the
+// rebound exceeds the input at low e (the clipped tail of the damping force no
+// longer pulls): expected e_out = 0.253/0.397/0.550/0.718/0.902 for
+// e_in = 0.1/0.3/0.5/0.7/0.9. With attraction allowed, e_out = e_in.
+TEST(ChungOoi, Test3RestitutionSweepNonAttractiveMatchesReferenceWithin1Percent) {
+  const double e_in[] = {0.1, 0.3, 0.5, 0.7, 0.9, 1.0};
+  const double expected[] = {0.253, 0.397, 0.550, 0.718, 0.902, 1.0};
+  for (int k = 0; k < 6; ++k) {
+    const double e = rebound_restitution(e_in[k], false);
+    const double ref = reference_restitution(e_in[k], false);
+    EXPECT_NEAR(e, ref, 0.01 * ref) << "e_in = " << e_in[k];
+    EXPECT_NEAR(e, expected[k], 0.01 * expected[k]) << "e_in = " << e_in[k];
+  }
+}
+
+TEST(ChungOoi, Test3RestitutionSweepWithAttractionEqualsInputWithin1Percent) {
+  for (double e_in : {0.1, 0.3, 0.5, 0.7, 0.9}) {
+    const double e = rebound_restitution(e_in, true);
+    EXPECT_NEAR(e, e_in, 0.01 * e_in) << "e_in = " << e_in;
+    EXPECT_NEAR(reference_restitution(e_in, true), e_in, 1e-3 * e_in);
+  }
+}
+
+namespace {
+
+struct Oblique {
+  double tangential_restitution;  // v_t' / v_t of the centre
+  double spin;                    // rebound angular velocity about the axis of the tangential impulse
+  double vt_in, vt_out;
+};
+
+// Test 4 set-up: alumina sphere (R 2.5 mm) at 3.9 m/s onto an alumina plane,
+// incidence theta from the normal, mu = 0.092, e = 0.98.
+Oblique oblique_impact(double theta_deg) {
+  Scene s;
+  s.materials.push_back(material(380e9, 0.23, 4000.0, 0.98, 0.092));
+  s.walls.push_back(plane({0, 0, 0}, {0, 0, 1}, 0));
+  const double r = 2.5e-3, v = 3.9, th = theta_deg * pi / 180.0;
+  s.add_sphere({0, 0, r + 1e-9}, {v * std::sin(th), 0, -v * std::cos(th)}, r);
+  const double e_star = effective_young_modulus(s.materials[0], s.materials[0]);
+  const HertzImpact h = hertz_impact(sphere_mass(4000.0, r), r, e_star, v * std::cos(th));
+  s.settings.time_step = h.duration / 2000.0;
+  DemSystem sys = s.make();
+  const ImpactRecord rec = record_impact(sys, false, 20000);
+  return {rec.vel.x / (v * std::sin(th)), rec.omega.y, v * std::sin(th), rec.vel.x};
+}
+
+}  // namespace
+
+// Test 4, sliding regime (theta > atan(3.5 mu (1+e)) = 32.5 deg): rigid-body
+// theory e_t = 1 - mu (1+e) cot(theta), |w'| = 5 mu (1+e) v cos(theta) / (2R)
+// (at 50 deg: 0.847 and 457 rad/s). Also against Kharaz et al. (2001)
+// measurements, within 2%.
+TEST(ChungOoi, Test4ObliqueSlidingRegimeMatchesTheoryWithin1Percent) {
+  const double mu = 0.092, e = 0.98, v = 3.9, r = 2.5e-3;
+  const double angles[] = {40, 50, 60, 70, 80, 85};
+  const double kharaz_et[] = {0.781, 0.845, 0.893, 0.932, 0.966, 0.983};
+  for (int k = 0; k < 6; ++k) {
+    const double th = angles[k] * pi / 180.0;
+    const Oblique o = oblique_impact(angles[k]);
+    const double et = 1.0 - mu * (1.0 + e) / std::tan(th);
+    const double w = 5.0 * mu * (1.0 + e) * v * std::cos(th) / (2.0 * r);
+    EXPECT_NEAR(o.tangential_restitution, et, 0.01 * et) << angles[k] << " deg";
+    EXPECT_NEAR(o.spin, w, 0.01 * w) << angles[k] << " deg";
+    EXPECT_NEAR(o.tangential_restitution, kharaz_et[k], 0.02 * kharaz_et[k]) << angles[k] << " deg";
+  }
+}
+
+// Test 4, sticking regime (small theta): the contact does not slide
+// throughout, so the friction impulse stays below mu (1+e) m v_n: e_t is
+// above and the spin below the sliding values; the Mindlin spring then
+// governs, and Kharaz et al. (2001) measured e_t = 0.948/0.687/0.624/0.616 and
+// |w'| = 19/213/378/511 rad/s at 5/10/15/20 deg (e_t within 3%, spin within 6%
+// at 10-20 deg). At every angle the angular momentum about the contact point
+// is conserved: w' = (5/2)(v_t - v_t')/R.
+TEST(ChungOoi, Test4ObliqueStickingRegimeAndAngularMomentum) {
+  const double mu = 0.092, e = 0.98, v = 3.9, r = 2.5e-3;
+  const double kharaz_et[] = {0.948, 0.687, 0.624, 0.616}, kharaz_spin[] = {19, 213, 378, 511};
+  for (double deg : {5.0, 10.0, 15.0, 20.0, 30.0, 40.0, 60.0, 85.0}) {
+    const double th = deg * pi / 180.0;
+    const Oblique o = oblique_impact(deg);
+    const double w_from_momentum = 2.5 * (o.vt_in - o.vt_out) / r;
+    std::printf("  theta %4.0f deg: e_t %.4f (sliding theory %.4f), spin %.1f rad/s (sliding theory %.1f)\n", deg,
+                o.tangential_restitution, 1.0 - mu * (1.0 + e) / std::tan(th), o.spin,
+                5.0 * mu * (1.0 + e) * v * std::cos(th) / (2.0 * r));
+    EXPECT_NEAR(o.spin, w_from_momentum, 1e-6 * std::fabs(w_from_momentum) + 1e-9) << deg << " deg";
+    if (deg <= 20.0) {
+      EXPECT_GT(o.tangential_restitution, 1.0 - mu * (1.0 + e) / std::tan(th)) << deg << " deg";
+      EXPECT_LT(o.spin, 5.0 * mu * (1.0 + e) * v * std::cos(th) / (2.0 * r)) << deg << " deg";
+      EXPECT_GT(o.spin, 0.0) << deg << " deg";
+      const int k = int(deg / 5.0 + 0.5) - 1;
+      EXPECT_NEAR(o.tangential_restitution, kharaz_et[k], 0.03 * kharaz_et[k]) << deg << " deg";
+      if (deg >= 10.0) EXPECT_NEAR(o.spin, kharaz_spin[k], 0.06 * kharaz_spin[k]) << deg << " deg";
+    }
+  }
+}

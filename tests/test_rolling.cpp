@@ -1,0 +1,141 @@
+// Rigid-body checks of friction and rolling resistance for a sphere on a plane.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+
+#include "dem_test_support.hpp"
+#include "dem/time_step.hpp"
+
+using namespace winnow;
+using namespace winnow::test;
+
+namespace {
+
+constexpr double g = 9.81;
+constexpr double radius = 5e-3;
+
+// A sphere (R 5 mm, rho 2500, E 1e8 Pa, nu 0.3, e 0.5) resting on the plane
+// z = 0 at its static Hertz overlap, so it starts without bouncing.
+Scene resting_sphere(double mu, double mu_r, RollingModel model, Vec3 vel, Vec3 omega, Vec3 gravity) {
+  Scene s;
+  s.materials.push_back(material(1e8, 0.3, 2500.0, 0.5, mu, mu_r));
+  s.walls.push_back(plane({0, 0, 0}, {0, 0, 1}, 0));
+  s.settings.gravity = gravity;
+  s.settings.contact.rolling = model;
+  const double m = sphere_mass(2500.0, radius);
+  const double e_star = effective_young_modulus(s.materials[0], s.materials[0]);
+  const double overlap = std::pow(3.0 * m * (-gravity.z) / (4.0 * e_star * std::sqrt(radius)), 2.0 / 3.0);
+  s.add_sphere({0, 0, radius - overlap}, vel, radius, 0, omega);
+  s.settings.time_step = 0.1 * rayleigh_time(s.materials[0], radius);
+  return s;
+}
+
+}  // namespace
+
+// Sliding without spin at v0 with friction mu: pure rolling at 5/7 v0 after
+// t = 2 v0 / (7 mu g), having travelled 12 v0^2 / (49 mu g). Within 1%.
+TEST(Rolling, SlidingSphereReachesPureRollingAtFiveSevenths) {
+  const double mu = 0.3, v0 = 1.0;
+  Scene s = resting_sphere(mu, 0.0, RollingModel::none, {v0, 0, 0}, {}, {0, 0, -g});
+  DemSystem sys = s.make();
+  const double t_roll = 2.0 * v0 / (7.0 * mu * g);
+  double t_hit = -1.0, v_hit = 0.0, x_hit = 0.0;
+  HostParticles p = sys.particles_by_id();
+  double slip_prev = p.vel[0].x - radius * p.omega[0].y, t_prev = 0.0, x_prev = p.pos[0].x, v_prev = v0;
+  while (sys.time() < 2.0 * t_roll) {
+    sys.step();
+    p = sys.particles_by_id();
+    const double slip = p.vel[0].x - radius * p.omega[0].y;  // contact-point speed
+    if (slip <= 1e-3 * v0 && slip_prev > 1e-3 * v0) {
+      const double f = (slip_prev - 1e-3 * v0) / (slip_prev - slip);
+      t_hit = t_prev + f * (sys.time() - t_prev);
+      v_hit = v_prev + f * (p.vel[0].x - v_prev);
+      x_hit = x_prev + f * (p.pos[0].x - x_prev);
+      break;
+    }
+    slip_prev = slip;
+    t_prev = sys.time();
+    x_prev = p.pos[0].x;
+    v_prev = p.vel[0].x;
+  }
+  ASSERT_GT(t_hit, 0.0) << "never reached rolling";
+  EXPECT_NEAR(t_hit, t_roll, 0.01 * t_roll);
+  EXPECT_NEAR(v_hit, 5.0 / 7.0 * v0, 0.01 * 5.0 / 7.0 * v0);
+  const double x_roll = 12.0 * v0 * v0 / (49.0 * mu * g);
+  EXPECT_NEAR(x_hit, x_roll, 0.01 * x_roll);
+  // And it keeps rolling at that speed (no rolling resistance).
+  sys.run(long(0.05 / sys.time_step()));
+  p = sys.particles_by_id();
+  EXPECT_NEAR(p.vel[0].x, 5.0 / 7.0 * v0, 0.01 * 5.0 / 7.0 * v0);
+}
+
+namespace {
+
+// Rolls a sphere from pure rolling at v0 until it stops; returns the distance.
+double rolling_stop_distance(RollingModel model, double mu_r, double v0, double* final_spin) {
+  Scene s = resting_sphere(0.5, mu_r, model, {v0, 0, 0}, {0, v0 / radius, 0}, {0, 0, -g});
+  DemSystem sys = s.make();
+  const double t_stop = v0 / (5.0 / 7.0 * mu_r * g);
+  HostParticles p = sys.particles_by_id();
+  double stop = NAN;
+  while (sys.time() < 3.0 * t_stop) {
+    sys.step();
+    p = sys.particles_by_id();
+    if (std::isnan(stop) && p.vel[0].x <= 0.0) stop = p.pos[0].x;
+  }
+  *final_spin = p.omega[0].y;
+  return stop;
+}
+
+}  // namespace
+
+// Constant-torque rolling resistance M = mu_r R F_n: deceleration 5/7 mu_r g,
+// stop after 7 v0^2 / (10 mu_r g). Within 2%.
+TEST(Rolling, ConstantTorqueStopsAfterPredictedDistance) {
+  const double mu_r = 0.05, v0 = 0.1;
+  double spin = 0;
+  const double x = rolling_stop_distance(RollingModel::constant_torque, mu_r, v0, &spin);
+  const double expected = 7.0 * v0 * v0 / (10.0 * mu_r * g);
+  EXPECT_NEAR(x, expected, 0.02 * expected);
+}
+
+// The elastic-plastic spring-dashpot model reaches the same plastic limit
+// torque while rolling, so it stops after the same distance (2%), and then
+// comes to rest instead of chattering: |w| R < 1e-3 v0 afterwards.
+TEST(Rolling, ElasticPlasticStopsAfterPredictedDistanceAndStaysAtRest) {
+  const double mu_r = 0.05, v0 = 0.1;
+  double spin = 0;
+  const double x = rolling_stop_distance(RollingModel::elastic_plastic, mu_r, v0, &spin);
+  const double expected = 7.0 * v0 * v0 / (10.0 * mu_r * g);
+  EXPECT_NEAR(x, expected, 0.02 * expected);
+  EXPECT_LT(std::fabs(spin) * radius, 1e-3 * v0);
+}
+
+namespace {
+
+// Sphere released at rest under gravity tilted by alpha; returns x after t.
+double slope_displacement(RollingModel model, double mu_r, double tan_alpha, double t) {
+  const double a = std::atan(tan_alpha);
+  Scene s = resting_sphere(0.5, mu_r, model, {}, {}, {g * std::sin(a), 0, -g * std::cos(a)});
+  DemSystem sys = s.make();
+  const double x0 = s.particles.pos[0].x;
+  sys.run(long(t / sys.time_step()));
+  return sys.particles_by_id().pos[0].x - x0;
+}
+
+}  // namespace
+
+// On a slope with tan(alpha) < mu_r the rolling resistance holds the sphere
+// (EPSD: it creeps only until the spring torque balances, < 1% of R); with
+// tan(alpha) = 2 mu_r it rolls with a = 5/7 g (sin a - mu_r cos a), within 2%.
+TEST(Rolling, SlopeHeldBelowAndRollsAboveRollingFriction) {
+  const double mu_r = 0.05, t = 0.3;
+  const double held = slope_displacement(RollingModel::elastic_plastic, mu_r, 0.5 * mu_r, t);
+  EXPECT_LT(std::fabs(held), 0.01 * radius);
+  for (RollingModel m : {RollingModel::constant_torque, RollingModel::elastic_plastic}) {
+    const double alpha = std::atan(2.0 * mu_r);
+    const double acc = 5.0 / 7.0 * g * (std::sin(alpha) - mu_r * std::cos(alpha));
+    const double x = slope_displacement(m, mu_r, 2.0 * mu_r, t);
+    EXPECT_NEAR(x, 0.5 * acc * t * t, 0.02 * 0.5 * acc * t * t) << "model " << int(m);
+  }
+}
