@@ -45,6 +45,8 @@ void DemSystem::run(long steps) {
   for (long s = 0; s < steps; ++s) step();
 }
 
+void DemSystem::rebuild_neighbor_list() { list_.rebuild(particles_, wall_history_, int(walls_.size())); }
+
 Diagnostics DemSystem::diagnostics() { return measure(particles_, list_, context(0.0)); }
 
 HostParticles DemSystem::particles_by_id() const {

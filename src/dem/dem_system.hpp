@@ -27,6 +27,9 @@ class DemSystem {
   // One velocity-Verlet step of length time_step().
   void step();
   void run(long steps);
+  // Re-sorts the particles and rebuilds the neighbour list now (it is
+  // otherwise rebuilt only when some particle has moved half the skin).
+  void rebuild_neighbor_list();
 
   double time() const { return time_; }
   long step_count() const { return steps_; }

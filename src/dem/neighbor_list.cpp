@@ -189,6 +189,12 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
         for (int q = old_rows[row]; q < old_rows[row + 1]; ++q)
           if (old_pid[q] == want) {
             h = old_hist[q];
+            // Springs are stored as seen from the row's particle; a pair
+            // whose order flipped sees them reversed.
+            if (row != oi) {
+              h.shear = -h.shear;
+              h.rolling_torque = -h.rolling_torque;
+            }
             break;
           }
       }
