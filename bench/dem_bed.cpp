@@ -1,1 +1,110 @@
-int main(){return 0;}
+// DEM benchmark: the settled bed of ../shared/bench/liggghts-bed.in.
+// 102,400 spheres (d 4 mm, rho 2700, E 1e7 Pa, nu 0.3, e 0.9, mu 0.3,
+// constant-torque rolling friction 0.01) created on an 80 x 80 x 16 simple
+// cubic lattice (4.8 mm, +-0.3 mm jitter) in a 384 x 384 x 192 mm box of six
+// plane walls, dt = 6e-5 s, gravity. Settles for --settle steps, then times
+// --steps steps and prints one JSON line.
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "core/device_memory.hpp"
+#include "dem/dem_system.hpp"
+
+using namespace winnow;
+
+namespace {
+
+struct Bed {
+  HostParticles particles;
+  std::vector<Wall> walls;
+  std::vector<Material> materials;
+};
+
+Bed make_bed(long n) {
+  Bed b;
+  Material m;
+  m.name = "bed";
+  m.young_modulus = 1e7;
+  m.poisson_ratio = 0.3;
+  m.density = 2700.0;
+  m.restitution = 0.9;
+  m.friction = 0.3;
+  m.rolling_friction = 0.01;
+  b.materials.push_back(m);
+  const double spacing = 0.0048, r = 0.002;
+  const long layers = (n + 6399) / 6400;
+  const double height = std::fmax(0.192, spacing * double(layers) + 0.01);
+  std::mt19937_64 rng(15485863);
+  std::uniform_real_distribution<double> jitter(-0.0003, 0.0003);
+  for (long k = 0; k < n; ++k) {
+    const long ix = k % 80, iy = (k / 80) % 80, iz = k / 6400;
+    const Vec3 x{spacing * (double(ix) + 0.5) + jitter(rng), spacing * (double(iy) + 0.5) + jitter(rng),
+                 spacing * (double(iz) + 0.5) + jitter(rng)};
+    b.particles.add(x, {}, r, m.density, 0, k);
+  }
+  const Vec3 hi{0.384, 0.384, height};
+  for (int d = 0; d < 3; ++d)
+    for (Vec3 p : {Vec3{}, hi}) {
+      Wall w;
+      w.point = p;
+      w.normal = d == 0 ? Vec3{1, 0, 0} : (d == 1 ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
+      b.walls.push_back(w);
+    }
+  return b;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Winnow DEM bed benchmark (prints one JSON line)"};
+  long particles = 102400, steps = 1000, settle = 10000;
+  double dt = 6e-5, skin = 0.001;
+  app.add_option("--particles", particles, "Number of spheres (80 x 80 lattice layers)")->check(CLI::PositiveNumber);
+  app.add_option("--steps", steps, "Timed steps")->check(CLI::PositiveNumber);
+  app.add_option("--settle", settle, "Settling steps before timing")->check(CLI::NonNegativeNumber);
+  app.add_option("--dt", dt, "Time step (s)")->check(CLI::PositiveNumber);
+  app.add_option("--skin", skin, "Neighbour skin (m)")->check(CLI::PositiveNumber);
+  CLI11_PARSE(app, argc, argv);
+
+  const Bed bed = make_bed(particles);
+  DemSettings s;
+  s.time_step = dt;
+  s.skin = skin;
+  s.gravity = {0, 0, -9.81};
+  s.contact.rolling = RollingModel::constant_torque;
+  DemSystem sys(bed.particles, bed.walls, bed.materials, {}, s);
+
+  auto t0 = std::chrono::steady_clock::now();
+  for (long k = 0; k < settle; ++k) {
+    sys.step();
+    if ((k + 1) % 1000 == 0)
+      std::fprintf(stderr, "settling: step %ld / %ld, %.1f s\n", k + 1, settle, seconds_since(t0));
+  }
+  device_synchronize("settle");
+  const double settle_seconds = seconds_since(t0);
+  const long rebuilds_before = sys.neighbors().rebuild_count();
+
+  t0 = std::chrono::steady_clock::now();
+  sys.run(steps);
+  device_synchronize("timed steps");
+  const double seconds = seconds_since(t0);
+
+  const Diagnostics d = sys.diagnostics();
+  const double n = double(sys.particles().size());
+  std::printf(
+      "{\"benchmark\":\"dem_bed\",\"particles\":%ld,\"steps\":%ld,\"seconds\":%.6g,\"particle_steps_per_second\":%.6g,"
+      "\"neighbor_list_rebuilds\":%ld,\"contacts_per_particle\":%.4g,\"neighbor_pairs_per_particle\":%.4g,"
+      "\"kinetic_energy\":%.6g,\"max_overlap_ratio\":%.4g,\"settle_steps\":%ld,\"settle_seconds\":%.6g,"
+      "\"backend\":\"%s\",\"threads\":%d}\n",
+      long(n), steps, seconds, n * double(steps) / seconds, sys.neighbors().rebuild_count() - rebuilds_before,
+      2.0 * double(d.particle_contacts) / n, double(sys.neighbors().pair_count()) / n, d.kinetic_energy,
+      d.max_overlap_ratio, settle, settle_seconds, backend_name(), backend_parallelism());
+  return 0;
+}

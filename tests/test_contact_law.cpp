@@ -1,3 +1,0 @@
-#include <gtest/gtest.h>
-#include "dem/contact_law.hpp"
-TEST(Placeholder, Builds) { SUCCEED(); }

@@ -1,0 +1,68 @@
+// VTK output: the .vtp holds what its header says, byte for byte.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/vtk_writer.hpp"
+
+using namespace winnow;
+
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Reads the appended block at `offset` as n values of T.
+template <class T>
+std::vector<T> appended_block(const std::string& file, std::size_t offset) {
+  const std::size_t start = file.find("<AppendedData encoding=\"raw\">\n_") + std::strlen("<AppendedData encoding=\"raw\">\n_");
+  std::uint64_t bytes = 0;
+  std::memcpy(&bytes, file.data() + start + offset, sizeof(bytes));
+  std::vector<T> out(bytes / sizeof(T));
+  std::memcpy(out.data(), file.data() + start + offset + sizeof(bytes), bytes);
+  return out;
+}
+
+std::size_t offset_of(const std::string& file, const std::string& name) {
+  const std::size_t at = file.find("Name=\"" + name + "\"");
+  EXPECT_NE(at, std::string::npos) << name;
+  const std::size_t o = file.find("offset=\"", at) + 8;
+  return std::stoull(file.substr(o));
+}
+
+}  // namespace
+
+TEST(Vtk, ParticlesRoundTripThroughAppendedData) {
+  HostParticles p;
+  p.add({1, 2, 3}, {0.1, 0.2, 0.3}, 0.5, 1000.0, 2, 7);
+  p.add({4, 5, 6}, {-1, 0, 1}, 0.25, 1000.0, 1, 3);
+  p.force[1] = {9, 8, 7};
+  const auto dir = std::filesystem::temp_directory_path() / "winnow_vtk_test";
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "p.vtp").string();
+  write_particles_vtp(path, p);
+  const std::string f = slurp(path);
+  EXPECT_NE(f.find("NumberOfPoints=\"2\""), std::string::npos);
+  for (const char* name : {"id", "type", "radius", "velocity", "angular_velocity", "force", "position"})
+    EXPECT_NE(f.find(std::string("Name=\"") + name + "\""), std::string::npos) << name;
+  EXPECT_EQ(appended_block<std::int64_t>(f, offset_of(f, "id")), (std::vector<std::int64_t>{7, 3}));
+  EXPECT_EQ(appended_block<int>(f, offset_of(f, "type")), (std::vector<int>{2, 1}));
+  EXPECT_EQ(appended_block<double>(f, offset_of(f, "radius")), (std::vector<double>{0.5, 0.25}));
+  EXPECT_EQ(appended_block<double>(f, offset_of(f, "position")), (std::vector<double>{1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(appended_block<double>(f, offset_of(f, "force")), (std::vector<double>{0, 0, 0, 9, 8, 7}));
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+
+  PvdSeries series((dir / "p.pvd").string());
+  series.add(0.0, "a.vtp");
+  series.add(0.5, "b.vtp");
+  const std::string pvd = slurp((dir / "p.pvd").string());
+  EXPECT_NE(pvd.find("timestep=\"0\" group=\"\" part=\"0\" file=\"a.vtp\""), std::string::npos) << pvd;
+  EXPECT_NE(pvd.find("timestep=\"0.5\" group=\"\" part=\"0\" file=\"b.vtp\""), std::string::npos) << pvd;
+}
