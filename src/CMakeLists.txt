@@ -5,7 +5,8 @@ set(WINNOW_KERNEL_FILES
   dem/neighbor_list.cpp
   dem/contact_forces.cpp
   dem/integrator.cpp
-  dem/diagnostics.cpp)
+  dem/diagnostics.cpp
+  dem/wall_contacts.cpp)
 winnow_kernel_sources(${WINNOW_KERNEL_FILES})
 
 add_library(winnow_dem STATIC

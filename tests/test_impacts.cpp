@@ -245,7 +245,9 @@ TEST(ChungOoi, Test4ObliqueStickingRegimeAndAngularMomentum) {
       EXPECT_GT(o.spin, 0.0) << deg << " deg";
       const int k = int(deg / 5.0 + 0.5) - 1;
       EXPECT_NEAR(o.tangential_restitution, kharaz_et[k], 0.03 * kharaz_et[k]) << deg << " deg";
-      if (deg >= 10.0) EXPECT_NEAR(o.spin, kharaz_spin[k], 0.06 * kharaz_spin[k]) << deg << " deg";
+      if (deg >= 10.0) {
+        EXPECT_NEAR(o.spin, kharaz_spin[k], 0.06 * kharaz_spin[k]) << deg << " deg";
+      }
     }
   }
 }

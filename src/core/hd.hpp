@@ -7,5 +7,5 @@
 #define WINNOW_HD_INLINE __host__ __device__ __forceinline__
 #else
 #define WINNOW_HD
-#define WINNOW_HD_INLINE inline
+#define WINNOW_HD_INLINE inline __attribute__((always_inline))
 #endif

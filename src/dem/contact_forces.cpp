@@ -9,9 +9,12 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
   const int* rows = list.row_start.data();
   const int* part = list.partner.data();
   ContactHistory* hist = list.history.data();
-  Vec3* pf = list.pair_force.data();
-  Vec3* pa = list.pair_arm.data();
-  Vec3* pr = list.pair_rolling.data();
+  const int* slot = list.reverse_slot.data();
+  Vec3* fi = list.force_on_i.data();
+  Vec3* ti = list.torque_on_i.data();
+  Vec3* fj = list.force_on_j.data();
+  Vec3* tj = list.torque_on_j.data();
+  std::uint8_t* touching = list.touching.data();
   const ForceContext c = ctx;
   parallel_for(v.n, [=] WINNOW_HD(std::size_t i) {
     const Vec3 xi = v.pos[i];
@@ -23,20 +26,28 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
       const double rsum = ri + v.radius[j];
       const double dist2 = norm2(d);
       if (dist2 >= rsum * rsum) {
-        hist[k] = ContactHistory{};
-        pf[k] = Vec3{};
-        pa[k] = Vec3{};
-        pr[k] = Vec3{};
+        if (touching[k]) {  // contact just ended: springs and forces go to zero
+          hist[k] = ContactHistory{};
+          fi[k] = ti[k] = fj[slot[k]] = tj[slot[k]] = Vec3{};
+          touching[k] = 0;
+        }
         continue;
       }
+      touching[k] = 1;
       const double dist = sqrt(dist2);
       const Vec3 n = (1.0 / dist) * d;
       const ContactGeometry g = pair_geometry(n, rsum - dist, v.vel[i], v.vel[j], v.omega[i], v.omega[j], ri,
                                               v.radius[j], v.mass[i], v.mass[j]);
       const ContactForce f = hertz_mindlin(g, props_i[v.material[j]], c.settings, c.dt, hist[k]);
-      pf[k] = f.normal_force + f.tangential_force;
-      pa[k] = -cross(n, f.tangential_force);
-      pr[k] = f.rolling_torque;
+      // F_t acts at i's contact point -R_i n and, reversed, at j's +R_j n:
+      // both torques are -R n x F_t; the rolling torque is opposite on j.
+      const Vec3 arm = -cross(n, f.tangential_force);
+      const Vec3 force = f.normal_force + f.tangential_force;
+      const int q = slot[k];
+      fi[k] = force;
+      ti[k] = ri * arm + f.rolling_torque;
+      fj[q] = -force;
+      tj[q] = v.radius[j] * arm - f.rolling_torque;
     }
   });
 }
@@ -45,10 +56,10 @@ void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& c
   const ParticleView v = p.view();
   const int* rows = list.row_start.data();
   const int* rev_rows = list.reverse_start.data();
-  const int* rev = list.reverse_pair.data();
-  const Vec3* pf = list.pair_force.data();
-  const Vec3* pa = list.pair_arm.data();
-  const Vec3* pr = list.pair_rolling.data();
+  const Vec3* fi = list.force_on_i.data();
+  const Vec3* ti = list.torque_on_i.data();
+  const Vec3* fj = list.force_on_j.data();
+  const Vec3* tj = list.torque_on_j.data();
   const ForceContext c = ctx;
   const std::size_t n = v.n;
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {
@@ -56,22 +67,26 @@ void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& c
     Vec3 f = v.mass[i] * c.gravity + v.ext_force[i];
     Vec3 t = v.ext_torque[i];
     for (int k = rows[i]; k < rows[i + 1]; ++k) {
-      f += pf[k];
-      t += ri * pa[k] + pr[k];
+      f += fi[k];
+      t += ti[k];
     }
     for (int q = rev_rows[i]; q < rev_rows[i + 1]; ++q) {
-      const int k = rev[q];
-      f -= pf[k];
-      t += ri * pa[k] - pr[k];
+      f += fj[q];
+      t += tj[q];
     }
-    for (int w = 0; w < c.n_walls; ++w) {
-      ContactHistory& h = c.wall_history[std::size_t(w) * n + i];
+    const WallContactsView wc = c.wall_contacts;
+    const std::uint64_t was_active = wc.active[i];
+    std::uint64_t active = 0;
+    for (int w = 0; w < wc.n_walls; ++w) {
+      ContactHistory& h = wc.history[std::size_t(w) * n + i];
+      const std::uint64_t bit = w < 64 ? (std::uint64_t(1) << w) : 0;
       Vec3 nrm;
       double overlap;
       if (!wall_contact(c.walls[w], v.pos[i], ri, nrm, overlap)) {
-        h = ContactHistory{};
+        if (bit == 0 || (was_active & bit)) h = ContactHistory{};
         continue;
       }
+      active |= bit;
       const ContactGeometry g = wall_geometry(nrm, overlap, v.vel[i], v.omega[i], ri, v.mass[i]);
       const PairProperties& props =
           c.pair_table[std::size_t(v.material[i]) * c.n_materials + c.walls[w].material];
@@ -79,6 +94,7 @@ void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& c
       f += cf.normal_force + cf.tangential_force;
       t += ri * -cross(nrm, cf.tangential_force) + cf.rolling_torque;
     }
+    wc.active[i] = active;
     v.force[i] = f;
     v.torque[i] = t;
   });

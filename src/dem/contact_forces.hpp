@@ -8,6 +8,7 @@
 #include "dem/neighbor_list.hpp"
 #include "dem/pair_properties.hpp"
 #include "dem/particles.hpp"
+#include "dem/wall_contacts.hpp"
 #include "dem/walls.hpp"
 
 namespace winnow {
@@ -16,8 +17,7 @@ struct ForceContext {
   const PairProperties* pair_table;  // n_materials x n_materials
   int n_materials;
   const Wall* walls;
-  int n_walls;
-  ContactHistory* wall_history;  // [wall * n + particle]
+  WallContactsView wall_contacts;
   ContactSettings settings;
   Vec3 gravity;
   double dt;  // spring increments use this; 0 evaluates forces without advancing history

@@ -115,11 +115,11 @@ WINNOW_HD_INLINE ContactForce hertz_mindlin(const ContactGeometry& g, const Pair
                                             const ContactSettings& s, double dt, ContactHistory& h) {
   const double sqrt_rd = sqrt(g.r_eff * g.overlap);
   const double kn = (4.0 / 3.0) * p.e_star * sqrt_rd;  // secant: F_el = kn * overlap
-  const double sn = 2.0 * p.e_star * sqrt_rd;
   const double st = 8.0 * p.g_star * sqrt_rd;
-  const double c = -2.0 * 0.91287092917527685 * p.beta;  // -2 sqrt(5/6) beta
-  const double gn = c * sqrt(sn * g.m_eff);
-  const double gt = c * sqrt(st * g.m_eff);
+  // g_n = -2 sqrt(5/6) beta sqrt(S_n m*) with S_n = 2 E* sqrt(R* d); likewise g_t.
+  const double root = sqrt(g.m_eff * sqrt_rd);
+  const double gn = p.normal_damping_factor * root;
+  const double gt = p.tangential_damping_factor * root;
 
   const double vn = dot(g.contact_velocity, g.normal);
   const Vec3 vt = g.contact_velocity - vn * g.normal;

@@ -14,15 +14,14 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
   pair_table_.assign(pair_table(materials_, overrides));
   walls_device_.assign(walls_);
   particles_.upload(particles);
-  wall_history_.resize(walls_.size() * particles.size());
-  wall_history_.fill_zero();
-  list_.rebuild(particles_, wall_history_, int(walls_.size()));
+  wall_contacts_.reset(particles.size(), int(walls_.size()));
+  list_.rebuild(particles_, wall_contacts_);
   compute_forces(0.0);  // F(t = 0) without advancing any spring
 }
 
 ForceContext DemSystem::context(double dt) {
-  return ForceContext{pair_table_.data(),  int(materials_.size()), walls_device_.data(), int(walls_.size()),
-                      wall_history_.data(), settings_.contact,     settings_.gravity,     dt};
+  return ForceContext{pair_table_.data(), int(materials_.size()), walls_device_.data(), wall_contacts_.view(),
+                      settings_.contact,  settings_.gravity,      dt};
 }
 
 void DemSystem::compute_forces(double dt_history) {
@@ -34,7 +33,7 @@ void DemSystem::compute_forces(double dt_history) {
 void DemSystem::step() {
   const double dt = settings_.time_step;
   kick_and_drift(particles_, dt);
-  if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_history_, int(walls_.size()));
+  if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
   compute_forces(dt);
   kick(particles_, dt);
   time_ += dt;
@@ -45,7 +44,7 @@ void DemSystem::run(long steps) {
   for (long s = 0; s < steps; ++s) step();
 }
 
-void DemSystem::rebuild_neighbor_list() { list_.rebuild(particles_, wall_history_, int(walls_.size())); }
+void DemSystem::rebuild_neighbor_list() { list_.rebuild(particles_, wall_contacts_); }
 
 Diagnostics DemSystem::diagnostics() { return measure(particles_, list_, context(0.0)); }
 

@@ -52,7 +52,7 @@ class DemSystem {
   std::vector<Wall> walls_;
   DeviceArray<PairProperties> pair_table_;
   DeviceArray<Wall> walls_device_;
-  DeviceArray<ContactHistory> wall_history_;
+  WallContacts wall_contacts_;
   Particles particles_;
   NeighborList list_;
   double time_ = 0.0;

@@ -43,7 +43,7 @@ struct ParticleDiagnostics {
       d.elastic_energy += hertz_elastic_energy(props[v.material[j]].e_star, r * rj / (r + rj), overlap);
       d.max_overlap_ratio = fmax(d.max_overlap_ratio, overlap / (2.0 * fmin(r, rj)));
     }
-    for (int w = 0; w < c.n_walls; ++w) {
+    for (int w = 0; w < c.wall_contacts.n_walls; ++w) {
       Vec3 n;
       double overlap;
       if (!wall_contact(c.walls[w], v.pos[i], r, n, overlap)) continue;

@@ -40,6 +40,9 @@ PairProperties combine(const Material& a, const Material& b, const std::vector<P
     if (o.rolling_friction) p.rolling_friction = *o.rolling_friction;
   }
   p.beta = damping_ratio(p.restitution);
+  const double c = -2.0 * std::sqrt(5.0 / 6.0) * p.beta;
+  p.normal_damping_factor = c * std::sqrt(2.0 * p.e_star);
+  p.tangential_damping_factor = c * std::sqrt(8.0 * p.g_star);
   return p;
 }
 

@@ -210,12 +210,15 @@ void NeighborList::build_reverse(std::size_t n) {
   int* rp = reverse_pair.data();
   parallel_for(m, [=] WINNOW_HD(std::size_t k) { rp[k] = int(k); });
   stable_sort_by_key(keys.data(), rp, m);
+  reverse_slot.resize(m);
+  int* slot = reverse_slot.data();
+  parallel_for(m, [=] WINNOW_HD(std::size_t q) { slot[rp[q]] = int(q); });
   reverse_start.resize(n + 1);
   thrust::lower_bound(WINNOW_THRUST_POLICY, keys.data(), keys.data() + m, thrust::counting_iterator<int>(0),
                       thrust::counting_iterator<int>(int(n + 1)), reverse_start.data());
 }
 
-void NeighborList::rebuild(Particles& p, DeviceArray<ContactHistory>& wall_history, int n_walls) {
+void NeighborList::rebuild(Particles& p, WallContacts& walls) {
   const std::size_t n = p.size();
   if (n > std::size_t(2147483647)) throw std::runtime_error("more than 2^31 particles are not supported");
   DeviceArray<int> old_row_start;
@@ -234,26 +237,24 @@ void NeighborList::rebuild(Particles& p, DeviceArray<ContactHistory>& wall_histo
     partner_id.resize(0);
     history.resize(0);
     reverse_pair.resize(0);
+    reverse_slot.resize(0);
   } else {
     bin_and_sort(p);
-    if (n_walls > 0) {
-      DeviceArray<ContactHistory> sorted(wall_history.size());
-      const ContactHistory* src = wall_history.data();
-      ContactHistory* dst = sorted.data();
-      const int* order = order_.data();
-      parallel_for(std::size_t(n_walls) * n, [=] WINNOW_HD(std::size_t k) {
-        const std::size_t w = k / n, i = k % n;
-        dst[k] = src[w * n + std::size_t(order[i])];
-      });
-      wall_history.swap(sorted);
-    }
+    walls.permute(order_);
     count_and_fill(p);
     carry_history(old_row_start, old_partner_id, old_history, p);
     build_reverse(n);
   }
-  pair_force.resize(partner.size());
-  pair_arm.resize(partner.size());
-  pair_rolling.resize(partner.size());
+  const std::size_t m = partner.size();
+  force_on_i.resize(m);
+  torque_on_i.resize(m);
+  force_on_j.resize(m);
+  torque_on_j.resize(m);
+  // Marked touching so the next force pass clears the springs of pairs
+  // that turn out apart.
+  touching.resize(m);
+  std::uint8_t* t = touching.data();
+  parallel_for(m, [=] WINNOW_HD(std::size_t k) { t[k] = 1; });
   pos_at_build_ = p.pos;
   built_ = true;
   ++rebuilds_;

@@ -10,6 +10,7 @@
 #include "core/device_array.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/particles.hpp"
+#include "dem/wall_contacts.hpp"
 
 namespace winnow {
 
@@ -21,10 +22,9 @@ class NeighborList {
   // last build exceeds skin/2.
   bool needs_rebuild(const Particles& p) const;
 
-  // Sorts the particles by bin (permuting them and the per-particle wall
-  // history, laid out [wall * n + particle]), builds the list and carries the
-  // pair history over.
-  void rebuild(Particles& p, DeviceArray<ContactHistory>& wall_history, int n_walls);
+  // Sorts the particles by bin (permuting them and their wall contacts),
+  // builds the list and carries the pair history over.
+  void rebuild(Particles& p, WallContacts& walls);
 
   double skin() const { return skin_; }
   std::size_t pair_count() const { return partner.size(); }
@@ -41,9 +41,14 @@ class NeighborList {
   // forces itself (no atomics, same result on any thread count).
   DeviceArray<int> reverse_start;  // n + 1
   DeviceArray<int> reverse_pair;
-  // Written by the contact kernel each step, per pair: force on i, the
-  // lever-arm-free torque -n x F_t (times R_i on i, R_j on j), rolling torque on i.
-  DeviceArray<Vec3> pair_force, pair_arm, pair_rolling;
+  // Slot of pair k in the reverse order: reverse_pair[reverse_slot[k]] == k.
+  DeviceArray<int> reverse_slot;
+  // Written by the contact kernel each step: force and torque on i for pair
+  // k, and on j at the pair's reverse slot, so each particle then reads its
+  // contributions from contiguous memory.
+  DeviceArray<Vec3> force_on_i, torque_on_i, force_on_j, torque_on_j;
+  // 1 while the pair touches; the pair_* values of other pairs are zero.
+  DeviceArray<std::uint8_t> touching;
 
   // Building blocks of rebuild(); public only because CUDA's extended
   // lambdas may not live in private member functions.

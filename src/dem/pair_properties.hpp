@@ -9,6 +9,10 @@ struct PairProperties {
   double friction = 0.0;
   double rolling_friction = 0.0;
   double restitution = 0.0;  // kept for reports
+  // -2 sqrt(5/6) beta sqrt(2 E*) and -2 sqrt(5/6) beta sqrt(8 G*): the damping
+  // coefficients are these times sqrt(m* sqrt(R* overlap)).
+  double normal_damping_factor = 0.0;
+  double tangential_damping_factor = 0.0;
 };
 
 }  // namespace winnow

@@ -1,0 +1,32 @@
+#include "dem/wall_contacts.hpp"
+
+#include "core/parallel_for.hpp"
+#include "core/permute.hpp"
+
+namespace winnow {
+
+void WallContacts::reset(std::size_t n_particles, int n_walls) {
+  n_ = n_particles;
+  n_walls_ = n_walls;
+  history.resize(std::size_t(n_walls) * n_particles);
+  history.fill_zero();
+  active.resize(n_particles);
+  active.fill_zero();
+}
+
+void WallContacts::permute(const DeviceArray<int>& order) {
+  permute_in_place(active, order.data());
+  if (n_walls_ == 0 || n_ == 0) return;
+  DeviceArray<ContactHistory> sorted(history.size());
+  const ContactHistory* src = history.data();
+  ContactHistory* dst = sorted.data();
+  const int* o = order.data();
+  const std::size_t n = n_;
+  parallel_for(std::size_t(n_walls_) * n, [=] WINNOW_HD(std::size_t k) {
+    const std::size_t w = k / n, i = k % n;
+    dst[k] = src[w * n + std::size_t(o[i])];
+  });
+  history.swap(sorted);
+}
+
+}  // namespace winnow
