@@ -1,8 +1,9 @@
 #pragma once
 // The one launch primitive: run f(i) for i in [0, n). Under nvcc it is a CUDA
-// kernel with a grid-stride loop; under g++ it is a statically scheduled
-// OpenMP loop. Each index writes only its own outputs, so results do not
-// depend on the number of threads.
+// kernel with a grid-stride loop; under g++ it is an OpenMP loop handing out
+// chunks of 1024 indices on demand (bed bottoms and tops differ in cost).
+// Each index writes only its own outputs, so results do not depend on the
+// number of threads or on which thread ran which chunk.
 // A CUDA build compiles kernel files with nvcc. Were this header pulled into a
 // host-only file of such a build, its loops would run on the host against
 // device pointers, so that combination is refused at compile time.
@@ -43,7 +44,7 @@ void parallel_for(std::size_t n, F f) {
 template <class F>
 void parallel_for(std::size_t n, F f) {
   const std::int64_t count = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 1024)
   for (std::int64_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
 }
 #endif

@@ -1,6 +1,7 @@
 #include "dem/contact_forces.hpp"
 
 #include "core/parallel_for.hpp"
+#include "dem/integrator.hpp"
 
 namespace winnow {
 
@@ -8,18 +9,19 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
   const ParticleView v = p.view();
   const int* rows = list.row_start.data();
   const int* part = list.partner.data();
-  ContactHistory* hist = list.history.data();
+  Vec3* shear = list.shear.data();
+  Vec3* rolling = list.rolling_spring.data();
   const int* slot = list.reverse_slot.data();
-  Vec3* fi = list.force_on_i.data();
-  Vec3* ti = list.torque_on_i.data();
   Vec3* fj = list.force_on_j.data();
   Vec3* tj = list.torque_on_j.data();
   std::uint8_t* touching = list.touching.data();
   const ForceContext c = ctx;
+  const bool rolling_spring = c.settings.rolling == RollingModel::elastic_plastic;
   parallel_for(v.n, [=] WINNOW_HD(std::size_t i) {
     const Vec3 xi = v.pos[i];
     const double ri = v.radius[i];
     const PairProperties* props_i = c.pair_table + std::size_t(v.material[i]) * c.n_materials;
+    Vec3 f_sum, t_sum;  // i's own row, summed here; partners get slots
     for (int k = rows[i]; k < rows[i + 1]; ++k) {
       const int j = part[k];
       const Vec3 d = xi - v.pos[j];
@@ -27,8 +29,7 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
       const double dist2 = norm2(d);
       if (dist2 >= rsum * rsum) {
         if (touching[k]) {  // contact just ended: springs and forces go to zero
-          hist[k] = ContactHistory{};
-          fi[k] = ti[k] = fj[slot[k]] = tj[slot[k]] = Vec3{};
+          shear[k] = rolling[k] = fj[slot[k]] = tj[slot[k]] = Vec3{};
           touching[k] = 0;
         }
         continue;
@@ -38,38 +39,37 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
       const Vec3 n = (1.0 / dist) * d;
       const ContactGeometry g = pair_geometry(n, rsum - dist, v.vel[i], v.vel[j], v.omega[i], v.omega[j], ri,
                                               v.radius[j], v.mass[i], v.mass[j]);
-      const ContactForce f = hertz_mindlin(g, props_i[v.material[j]], c.settings, c.dt, hist[k]);
+      ContactHistory h{shear[k], rolling_spring ? rolling[k] : Vec3{}};
+      const ContactForce f = hertz_mindlin(g, props_i[v.material[j]], c.settings, c.dt, h);
+      shear[k] = h.shear;
+      if (rolling_spring) rolling[k] = h.rolling_torque;
       // F_t acts at i's contact point -R_i n and, reversed, at j's +R_j n:
       // both torques are -R n x F_t; the rolling torque is opposite on j.
       const Vec3 arm = -cross(n, f.tangential_force);
       const Vec3 force = f.normal_force + f.tangential_force;
       const int q = slot[k];
-      fi[k] = force;
-      ti[k] = ri * arm + f.rolling_torque;
+      f_sum += force;
+      t_sum += ri * arm + f.rolling_torque;
       fj[q] = -force;
       tj[q] = v.radius[j] * arm - f.rolling_torque;
     }
+    v.force[i] = f_sum;
+    v.torque[i] = t_sum;
   });
 }
 
 void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& ctx) {
   const ParticleView v = p.view();
-  const int* rows = list.row_start.data();
   const int* rev_rows = list.reverse_start.data();
-  const Vec3* fi = list.force_on_i.data();
-  const Vec3* ti = list.torque_on_i.data();
   const Vec3* fj = list.force_on_j.data();
   const Vec3* tj = list.torque_on_j.data();
   const ForceContext c = ctx;
   const std::size_t n = v.n;
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {
     const double ri = v.radius[i];
-    Vec3 f = v.mass[i] * c.gravity + v.ext_force[i];
-    Vec3 t = v.ext_torque[i];
-    for (int k = rows[i]; k < rows[i + 1]; ++k) {
-      f += fi[k];
-      t += ti[k];
-    }
+    // force/torque hold i's own pair row, summed by compute_pair_forces.
+    Vec3 f = v.force[i] + v.mass[i] * c.gravity + v.ext_force[i];
+    Vec3 t = v.torque[i] + v.ext_torque[i];
     for (int q = rev_rows[i]; q < rev_rows[i + 1]; ++q) {
       f += fj[q];
       t += tj[q];
@@ -97,6 +97,7 @@ void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& c
     wc.active[i] = active;
     v.force[i] = f;
     v.torque[i] = t;
+    if (c.half_kick > 0.0) half_kick(v.vel[i], v.omega[i], f, t, v.mass[i], ri, c.half_kick);
   });
 }
 

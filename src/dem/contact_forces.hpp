@@ -21,9 +21,14 @@ struct ForceContext {
   ContactSettings settings;
   Vec3 gravity;
   double dt;  // spring increments use this; 0 evaluates forces without advancing history
+  double half_kick;  // > 0: apply the second half kick of this length once the force is summed
 };
 
+// Pair contacts: each particle's own row summed into its force/torque, the
+// partners' shares written to their reverse slots.
 void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& ctx);
+// Completes each particle's force/torque: reverse slots, walls, gravity, hook;
+// then applies the second Verlet half kick if ctx.half_kick > 0.
 void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& ctx);
 
 // Geometry of a sphere-sphere contact seen from i (partner j), for the law.

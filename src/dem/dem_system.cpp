@@ -16,16 +16,16 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
   particles_.upload(particles);
   wall_contacts_.reset(particles.size(), int(walls_.size()));
   list_.rebuild(particles_, wall_contacts_);
-  compute_forces(0.0);  // F(t = 0) without advancing any spring
+  compute_forces(0.0, 0.0);  // F(t = 0) without advancing any spring
 }
 
-ForceContext DemSystem::context(double dt) {
+ForceContext DemSystem::context(double dt, double half_kick) {
   return ForceContext{pair_table_.data(), int(materials_.size()), walls_device_.data(), wall_contacts_.view(),
-                      settings_.contact,  settings_.gravity,      dt};
+                      settings_.contact,  settings_.gravity,      dt,                   half_kick};
 }
 
-void DemSystem::compute_forces(double dt_history) {
-  const ForceContext c = context(dt_history);
+void DemSystem::compute_forces(double dt_history, double half_kick) {
+  const ForceContext c = context(dt_history, half_kick);
   compute_pair_forces(particles_, list_, c);
   sum_particle_forces(particles_, list_, c);
 }
@@ -34,8 +34,7 @@ void DemSystem::step() {
   const double dt = settings_.time_step;
   kick_and_drift(particles_, dt);
   if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
-  compute_forces(dt);
-  kick(particles_, dt);
+  compute_forces(dt, 0.5 * dt);  // ends with the second half kick
   time_ += dt;
   ++steps_;
 }
@@ -46,7 +45,7 @@ void DemSystem::run(long steps) {
 
 void DemSystem::rebuild_neighbor_list() { list_.rebuild(particles_, wall_contacts_); }
 
-Diagnostics DemSystem::diagnostics() { return measure(particles_, list_, context(0.0)); }
+Diagnostics DemSystem::diagnostics() { return measure(particles_, list_, context(0.0, 0.0)); }
 
 HostParticles DemSystem::particles_by_id() const {
   const HostParticles sorted = particles_.download();

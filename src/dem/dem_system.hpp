@@ -44,8 +44,8 @@ class DemSystem {
   HostParticles particles_by_id() const;
 
  private:
-  ForceContext context(double dt);
-  void compute_forces(double dt_history);
+  ForceContext context(double dt, double half_kick);
+  void compute_forces(double dt_history, double half_kick);
 
   DemSettings settings_;
   std::vector<Material> materials_;

@@ -165,10 +165,13 @@ void NeighborList::count_and_fill(Particles& p) {
 
 void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
                                  const DeviceArray<std::int64_t>& old_partner_id,
-                                 const DeviceArray<ContactHistory>& old_history, const Particles& p) {
-  history.resize(partner.size());
+                                 const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling,
+                                 const Particles& p) {
+  shear.resize(partner.size());
+  rolling_spring.resize(partner.size());
   if (partner.empty()) return;
-  ContactHistory* hist = history.data();
+  Vec3* sh = shear.data();
+  Vec3* rs = rolling_spring.data();
   const int* rows = row_start.data();
   const int* part = partner.data();
   const int* order = order_.data();  // new index -> old index
@@ -176,10 +179,11 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
   const bool had_old = !old_row_start.empty();
   const int* old_rows = old_row_start.data();
   const std::int64_t* old_pid = old_partner_id.data();
-  const ContactHistory* old_hist = old_history.data();
+  const Vec3* old_sh = old_shear.data();
+  const Vec3* old_rs = old_rolling.data();
   parallel_for(p.size(), [=] WINNOW_HD(std::size_t i) {
     for (int k = rows[i]; k < rows[i + 1]; ++k) {
-      ContactHistory h{};
+      Vec3 s{}, r{};
       if (had_old) {
         const int j = part[k];
         const int oi = order[i], oj = order[j];
@@ -188,17 +192,16 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
         const std::int64_t want = oi < oj ? ids[j] : ids[i];
         for (int q = old_rows[row]; q < old_rows[row + 1]; ++q)
           if (old_pid[q] == want) {
-            h = old_hist[q];
             // Springs are stored as seen from the row's particle; a pair
             // whose order flipped sees them reversed.
-            if (row != oi) {
-              h.shear = -h.shear;
-              h.rolling_torque = -h.rolling_torque;
-            }
+            const double sign = row == oi ? 1.0 : -1.0;
+            s = sign * old_sh[q];
+            r = sign * old_rs[q];
             break;
           }
       }
-      hist[k] = h;
+      sh[k] = s;
+      rs[k] = r;
     }
   });
 }
@@ -223,11 +226,12 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls) {
   if (n > std::size_t(2147483647)) throw std::runtime_error("more than 2^31 particles are not supported");
   DeviceArray<int> old_row_start;
   DeviceArray<std::int64_t> old_partner_id;
-  DeviceArray<ContactHistory> old_history;
+  DeviceArray<Vec3> old_shear, old_rolling;
   if (built_ && row_start.size() == n + 1) {
     old_row_start.swap(row_start);
     old_partner_id.swap(partner_id);
-    old_history.swap(history);
+    old_shear.swap(shear);
+    old_rolling.swap(rolling_spring);
   }
   if (n == 0) {
     row_start.resize(1);
@@ -235,19 +239,18 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls) {
     reverse_start = row_start;
     partner.resize(0);
     partner_id.resize(0);
-    history.resize(0);
+    shear.resize(0);
+    rolling_spring.resize(0);
     reverse_pair.resize(0);
     reverse_slot.resize(0);
   } else {
     bin_and_sort(p);
     walls.permute(order_);
     count_and_fill(p);
-    carry_history(old_row_start, old_partner_id, old_history, p);
+    carry_history(old_row_start, old_partner_id, old_shear, old_rolling, p);
     build_reverse(n);
   }
   const std::size_t m = partner.size();
-  force_on_i.resize(m);
-  torque_on_i.resize(m);
   force_on_j.resize(m);
   torque_on_j.resize(m);
   // Marked touching so the next force pass clears the springs of pairs

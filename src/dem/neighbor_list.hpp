@@ -35,7 +35,9 @@ class NeighborList {
   DeviceArray<int> row_start;  // n + 1
   DeviceArray<int> partner;
   DeviceArray<std::int64_t> partner_id;
-  DeviceArray<ContactHistory> history;
+  // Springs of each pair as seen from its row particle i; the rolling spring
+  // is touched only by the elastic-plastic rolling model.
+  DeviceArray<Vec3> shear, rolling_spring;
   // The same pairs seen from j: reverse_pair[reverse_start[j] ...] lists the
   // pairs whose partner is j, in a fixed order, so each particle sums its
   // forces itself (no atomics, same result on any thread count).
@@ -43,10 +45,10 @@ class NeighborList {
   DeviceArray<int> reverse_pair;
   // Slot of pair k in the reverse order: reverse_pair[reverse_slot[k]] == k.
   DeviceArray<int> reverse_slot;
-  // Written by the contact kernel each step: force and torque on i for pair
-  // k, and on j at the pair's reverse slot, so each particle then reads its
-  // contributions from contiguous memory.
-  DeviceArray<Vec3> force_on_i, torque_on_i, force_on_j, torque_on_j;
+  // Written by the contact kernel each step: force and torque on partner j
+  // of pair k, at the pair's reverse slot, so each particle then reads its
+  // contributions from contiguous memory (its own row it sums directly).
+  DeviceArray<Vec3> force_on_j, torque_on_j;
   // 1 while the pair touches; the pair_* values of other pairs are zero.
   DeviceArray<std::uint8_t> touching;
 
@@ -55,7 +57,7 @@ class NeighborList {
   void bin_and_sort(Particles& p);
   void count_and_fill(Particles& p);
   void carry_history(const DeviceArray<int>& old_row_start, const DeviceArray<std::int64_t>& old_partner_id,
-                     const DeviceArray<ContactHistory>& old_history, const Particles& p);
+                     const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling, const Particles& p);
   void build_reverse(std::size_t n);
 
  private:

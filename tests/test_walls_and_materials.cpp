@@ -1,0 +1,126 @@
+// Wall geometry, material combination and the external-force hook.
+#include <gtest/gtest.h>
+
+#include "dem_test_support.hpp"
+#include "dem/time_step.hpp"
+
+using namespace winnow;
+using namespace winnow::test;
+
+TEST(Walls, PlaneIsTwoSided) {
+  const Wall w = plane({0, 0, 1}, {0, 0, 1}, 0);
+  Vec3 n;
+  double overlap;
+  ASSERT_TRUE(wall_contact(w, {5, -3, 1.4}, 0.5, n, overlap));
+  EXPECT_NEAR(overlap, 0.1, 1e-12);
+  EXPECT_EQ(n.z, 1.0);
+  ASSERT_TRUE(wall_contact(w, {0, 0, 0.7}, 0.5, n, overlap));
+  EXPECT_NEAR(overlap, 0.2, 1e-12);
+  EXPECT_EQ(n.z, -1.0);
+  EXPECT_FALSE(wall_contact(w, {0, 0, 1.5}, 0.5, n, overlap));
+}
+
+TEST(Walls, RectangleFaceEdgeAndCorner) {
+  Wall w;
+  w.kind = WallKind::bounded_plane;
+  w.point = {0, 0, 0};
+  w.normal = {0, 0, 1};
+  w.axis_u = {1, 0, 0};
+  w.axis_v = {0, 1, 0};
+  w.half_u = 1.0;
+  w.half_v = 0.5;
+  Vec3 n;
+  double overlap;
+  ASSERT_TRUE(wall_contact(w, {0.3, 0.2, 0.4}, 0.5, n, overlap));  // face
+  EXPECT_NEAR(overlap, 0.1, 1e-12);
+  EXPECT_NEAR(n.z, 1.0, 1e-12);
+  ASSERT_TRUE(wall_contact(w, {1.3, 0.0, 0.3}, 0.5, n, overlap));  // edge x = 1
+  EXPECT_NEAR(overlap, 0.5 - std::sqrt(0.09 + 0.09), 1e-12);
+  EXPECT_NEAR(n.x, n.z, 1e-12);
+  ASSERT_TRUE(wall_contact(w, {1.2, 0.7, 0.2}, 0.5, n, overlap));  // corner (1, 0.5, 0)
+  EXPECT_NEAR(overlap, 0.5 - std::sqrt(0.12), 1e-12);
+  EXPECT_FALSE(wall_contact(w, {1.6, 0.0, 0.0}, 0.5, n, overlap));  // beside it
+}
+
+TEST(Walls, SolidBoxFaceEdgeAndInside) {
+  Wall w;
+  w.kind = WallKind::box_obstacle;
+  w.lo = {0, 0, 0};
+  w.hi = {1, 1, 1};
+  Vec3 n;
+  double overlap;
+  ASSERT_TRUE(wall_contact(w, {0.5, 0.5, 1.3}, 0.5, n, overlap));
+  EXPECT_NEAR(overlap, 0.2, 1e-12);
+  EXPECT_NEAR(n.z, 1.0, 1e-12);
+  ASSERT_TRUE(wall_contact(w, {-0.2, 0.5, -0.2}, 0.5, n, overlap));  // edge
+  EXPECT_NEAR(n.x, -std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(n.z, -std::sqrt(0.5), 1e-12);
+  ASSERT_TRUE(wall_contact(w, {0.5, 0.9, 0.5}, 0.5, n, overlap));  // centre inside: out via y = 1
+  EXPECT_NEAR(n.y, 1.0, 1e-12);
+  EXPECT_NEAR(overlap, 0.6, 1e-12);
+}
+
+// A sphere dropped elastically onto the middle of a rectangle bounces back
+// to its height; one dropped beside it falls past.
+TEST(Walls, SphereBouncesOnRectangleAndMissesBesideIt) {
+  Scene s;
+  s.materials.push_back(material(1e8, 0.3, 2500.0, 1.0, 0.0));
+  Wall w;
+  w.kind = WallKind::bounded_plane;
+  w.point = {0, 0, 0};
+  w.normal = {0, 0, 1};
+  w.axis_u = {1, 0, 0};
+  w.axis_v = {0, 1, 0};
+  w.half_u = w.half_v = 0.02;
+  s.walls.push_back(w);
+  s.settings.gravity = {0, 0, -9.81};
+  const double r = 2e-3;
+  s.add_sphere({0, 0, 0.01}, {}, r);
+  s.add_sphere({0.03, 0, 0.01}, {}, r);
+  s.settings.time_step = 0.05 * rayleigh_time(s.materials[0], r);
+  DemSystem sys = s.make();
+  const double t_fall = std::sqrt(2.0 * (0.01 - r) / 9.81);
+  sys.run(long(2.0 * t_fall / sys.time_step()));
+  const HostParticles p = sys.particles_by_id();
+  EXPECT_NEAR(p.pos[0].z, 0.01, 2e-4);  // back up (Verlet energy error of one bounce)
+  EXPECT_LT(p.pos[1].z, -0.02);         // fell past the edge
+}
+
+TEST(Materials, HertzMindlinCombinationAndOverrides) {
+  Material a = material(70e9, 0.3, 2700, 0.9, 0.3, 0.01), b = material(200e9, 0.25, 7800, 0.5, 0.5, 0.03);
+  EXPECT_NEAR(effective_young_modulus(a, b), 1.0 / ((1 - 0.09) / 70e9 + (1 - 0.0625) / 200e9), 1.0);
+  EXPECT_NEAR(effective_shear_modulus(a, b), 1.0 / (2 * 1.7 * 1.3 / 70e9 + 2 * 1.75 * 1.25 / 200e9), 1.0);
+  EXPECT_NEAR(damping_ratio(0.5), std::log(0.5) / std::sqrt(std::log(0.5) * std::log(0.5) + pi * pi), 1e-15);
+  EXPECT_EQ(damping_ratio(1.0), 0.0);
+  PairOverride o;
+  o.material_a = 1;
+  o.material_b = 0;
+  o.friction = 0.8;
+  const std::vector<PairProperties> t = pair_table({a, b}, {o});
+  EXPECT_DOUBLE_EQ(t[1].restitution, 0.7);  // mean
+  EXPECT_DOUBLE_EQ(t[1].rolling_friction, 0.02);
+  EXPECT_DOUBLE_EQ(t[1].friction, 0.8);  // overridden, both orders
+  EXPECT_DOUBLE_EQ(t[2].friction, 0.8);
+  EXPECT_DOUBLE_EQ(t[0].friction, 0.3);
+  EXPECT_DOUBLE_EQ(t[3].friction, 0.5);
+}
+
+// The external force/torque hook: a constant force F and torque T on a free
+// sphere give x = F t^2 / (2m) and w = T t / I, exactly (Verlet integrates a
+// constant force without error).
+TEST(Integrator, ExternalForceAndTorqueHook) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 1000.0, 0.5, 0.3));
+  s.add_sphere({0, 0, 0}, {}, 0.01);
+  s.particles.ext_force[0] = {1e-3, 0, -2e-3};
+  s.particles.ext_torque[0] = {0, 0, 1e-6};
+  s.settings.time_step = 1e-4;
+  DemSystem sys = s.make();
+  sys.run(1000);
+  const HostParticles p = sys.particles_by_id();
+  const double m = p.mass[0], t = sys.time(), inertia = 0.4 * m * 1e-4;
+  EXPECT_NEAR(p.pos[0].x, 1e-3 * t * t / (2 * m), 1e-12);
+  EXPECT_NEAR(p.pos[0].z, -2e-3 * t * t / (2 * m), 1e-12);
+  EXPECT_NEAR(p.omega[0].z, 1e-6 * t / inertia, 1e-12);
+  EXPECT_NEAR(p.force[0].x, 1e-3, 1e-18);
+}
