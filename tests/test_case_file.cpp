@@ -9,6 +9,7 @@
 
 #include "dem/time_step.hpp"
 #include "io/case_file.hpp"
+#include "io/dem_run.hpp"
 #include "io/toml_reader.hpp"
 
 using namespace winnow;
@@ -131,4 +132,18 @@ TEST(CaseFile, TimeStepAboveRayleighLimitIsRefusedNamingBothNumbers) {
   // Below the limit it is taken as given.
   const DemCase ok = read_dem_case(write_case(replace(valid_case, "end_time = 0.01", "end_time = 0.01\ntime_step = 1e-5")));
   EXPECT_DOUBLE_EQ(ok.settings.time_step, 1e-5);
+}
+
+// Spheres created inside each other are refused before the run starts.
+TEST(CaseFile, CoincidentParticlesAreRefusedBeforeTheRun) {
+  const std::string text = replace(valid_case, "[0.05, 0.05, 0.06]]", "[0.05, 0.05, 0.0505]]");
+  const DemCase c = read_dem_case(write_case(text));
+  RunOptions o;
+  o.output_directory = (std::filesystem::temp_directory_path() / "winnow_case_tests" / "out").string();
+  try {
+    run_dem_case(c, o, stdout);
+    FAIL() << "an overlap of 87% of the diameter was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("start overlapping by 87%"), std::string::npos) << e.what();
+  }
 }

@@ -41,9 +41,8 @@ WINNOW_HD_INLINE ContactGeometry pair_geometry(Vec3 n, double overlap, Vec3 vi, 
   g.relative_omega = wi - wj;
   g.r_eff = ri * rj / (ri + rj);
   g.m_eff = mi * mj / (mi + mj);
-  // I_r = 1 / (1/(I_i + m_i r_i^2) + 1/(I_j + m_j r_j^2)), I = 2/5 m r^2.
-  const double ai = 1.4 * mi * ri * ri, aj = 1.4 * mj * rj * rj;
-  g.rolling_inertia = ai * aj / (ai + aj);
+  g.inertia_i = 1.4 * mi * ri * ri;  // I + m r^2 with I = 2/5 m r^2
+  g.inertia_j = 1.4 * mj * rj * rj;
   return g;
 }
 
@@ -56,7 +55,8 @@ WINNOW_HD_INLINE ContactGeometry wall_geometry(Vec3 n, double overlap, Vec3 v, V
   g.relative_omega = w;
   g.r_eff = r;
   g.m_eff = m;
-  g.rolling_inertia = 1.4 * m * r * r;
+  g.inertia_i = 1.4 * m * r * r;
+  g.inertia_j = 0.0;  // the wall does not turn
   return g;
 }
 

@@ -41,7 +41,9 @@ struct ContactGeometry {
   Vec3 relative_omega;    // w_i - w_j
   double r_eff;           // R* = R_i R_j / (R_i + R_j); R_i for a wall
   double m_eff;           // m* ; m_i for a wall
-  double rolling_inertia;  // I_r of Ai et al. (2011), Eq. 17
+  // I_r = 1/(1/a_i + 1/a_j) of Ai et al. (2011), Eq. 17, with a = I + m r^2
+  // (a_j = infinity for a wall); only the elastic-plastic model needs it.
+  double inertia_i, inertia_j;
 };
 
 // Springs carried from step to step while a contact lasts.
@@ -95,7 +97,9 @@ WINNOW_HD_INLINE Vec3 rolling_torque(const ContactGeometry& g, const PairPropert
     // Ai et al. (2011), Eqs. 13-17: k_r = 2.25 k_n mu_r^2 R*^2 with k_n the
     // secant Hertz stiffness F_el/overlap.
     const double kr = 2.25 * kn_secant * p.rolling_friction * p.rolling_friction * g.r_eff * g.r_eff;
-    const double cr = s.rolling_damping * 2.0 * sqrt(g.rolling_inertia * kr);
+    const double rolling_inertia = g.inertia_j > 0.0 ? g.inertia_i * g.inertia_j / (g.inertia_i + g.inertia_j)
+                                                     : g.inertia_i;
+    const double cr = s.rolling_damping * 2.0 * sqrt(rolling_inertia * kr);
     spring = rotate_into_plane(spring, g.normal);
     spring -= (kr * dt) * wr;
     Vec3 m = spring - cr * wr;

@@ -41,6 +41,20 @@ void check_finite(const Diagnostics& d, const DemSystem& sys, double rayleigh) {
       sys.time(), sys.step_count(), sys.time_step(), 100.0 * sys.time_step() / rayleigh, rayleigh));
 }
 
+// Spheres created inside each other (or a wall) would be shot apart on the
+// first step; coincident centres have no contact normal at all.
+void check_initial_overlap(DemSystem& sys, std::FILE* log) {
+  const Diagnostics d = sys.diagnostics();
+  if (!std::isfinite(d.max_overlap_ratio) || d.max_overlap_ratio >= 0.5)
+    throw std::runtime_error(fmt::format(
+        "particles start overlapping by {:.0f}% of a diameter (a sphere inside another or inside a wall): check "
+        "the [[particles]] positions, the [[lattice]] spacing and origin, and the walls",
+        100.0 * d.max_overlap_ratio));
+  if (d.max_overlap_ratio > 0.01)
+    std::fprintf(log, "warning: particles start overlapping by up to %.1f%% of a diameter; they will be pushed apart\n",
+                 100.0 * d.max_overlap_ratio);
+}
+
 std::string status(const Diagnostics& d) {
   return fmt::format("KE {:.3e} J | max overlap {:.2f}% d | contacts {}", d.kinetic_energy,
                      100.0 * d.max_overlap_ratio, d.particle_contacts + d.wall_contacts);
@@ -61,6 +75,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
                c.rayleigh_time, total, end_time, backend_name(), backend_parallelism());
   std::fprintf(log, "output: %s/particles.pvd (open in ParaView)\n", dir.c_str());
 
+  check_initial_overlap(sys, log);
   FrameWriter frames(dir);
   frames.write(sys);
   Progress progress(end_time, c.output.progress_interval, log);
