@@ -124,3 +124,22 @@ TEST(Integrator, ExternalForceAndTorqueHook) {
   EXPECT_NEAR(p.omega[0].z, 1e-6 * t / inertia, 1e-12);
   EXPECT_NEAR(p.force[0].x, 1e-3, 1e-18);
 }
+
+// A state that turns non-finite stops the run at that step with a message
+// instead of propagating NaN into the output.
+TEST(Integrator, NonFiniteStateStopsWithAMessage) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 1000.0, 0.5, 0.3));
+  s.add_sphere({0, 0, 0}, {}, 0.01);
+  s.add_sphere({0.1, 0, 0}, {}, 0.01);
+  s.particles.vel[1] = {NAN, 0, 0};
+  s.settings.time_step = 1e-4;
+  DemSystem sys = s.make();
+  try {
+    sys.step();
+    FAIL() << "a NaN velocity went unnoticed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not finite"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("reduce the time step"), std::string::npos) << e.what();
+  }
+}

@@ -1,5 +1,6 @@
 #include "dem/neighbor_list.hpp"
 
+#include <cfloat>
 #include <cmath>
 #include <stdexcept>
 #include <thrust/binary_search.h>
@@ -28,13 +29,25 @@ struct BoundsOp {
 struct ParticleBounds {
   const Vec3* pos;
   const double* radius;
-  WINNOW_HD Bounds operator()(std::size_t i) const { return {pos[i], pos[i], radius[i]}; }
+  // A non-finite position widens the bounds to infinity (fmin/fmax would
+  // skip a NaN), so bin_and_sort sees it and stops the run.
+  WINNOW_HD Bounds operator()(std::size_t i) const {
+    const Vec3 x = pos[i];
+    if (!(fabs(x.x) <= DBL_MAX && fabs(x.y) <= DBL_MAX && fabs(x.z) <= DBL_MAX))
+      return {{-INFINITY, -INFINITY, -INFINITY}, {INFINITY, INFINITY, INFINITY}, radius[i]};
+    return {x, x, radius[i]};
+  }
 };
 
+// Squared displacement since the last build; a NaN position counts as
+// infinitely far, so it forces a rebuild, which stops the run with a message.
 struct Displacement2 {
   const Vec3* pos;
   const Vec3* ref;
-  WINNOW_HD double operator()(std::size_t i) const { return norm2(pos[i] - ref[i]); }
+  WINNOW_HD double operator()(std::size_t i) const {
+    const double d = norm2(pos[i] - ref[i]);
+    return d == d ? d : INFINITY;
+  }
 };
 
 // Visits every particle j > i in the 27 bins around particle i that lies

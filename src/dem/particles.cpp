@@ -1,6 +1,5 @@
 #include "dem/particles.hpp"
 
-#include <unordered_map>
 
 #include "core/permute.hpp"
 

@@ -60,6 +60,29 @@ std::string status(const Diagnostics& d) {
                      100.0 * d.max_overlap_ratio, d.particle_contacts + d.wall_contacts);
 }
 
+void print_header(const DemCase& c, long total, double end_time, const std::string& dir, std::FILE* log) {
+  const double dt = c.settings.time_step;
+  std::fprintf(log,
+               "winnow dem: case '%s' | %zu particles, %zu walls, %zu materials | dt = %.4g s (%.1f%% of Rayleigh "
+               "time %.4g s) | %ld steps to t = %.4g s | backend %s x%d\n",
+               c.name.c_str(), c.particles.size(), c.walls.size(), c.materials.size(), dt, 100.0 * dt / c.rayleigh_time,
+               c.rayleigh_time, total, end_time, backend_name(), backend_parallelism());
+  std::fprintf(log, "output: %s/particles.pvd (open in ParaView)\n", dir.c_str());
+}
+
+RunSummary summarize(DemSystem& sys, const FrameWriter& frames, const Progress& progress, const Diagnostics& d,
+                     const std::string& dir) {
+  RunSummary r;
+  r.steps = sys.step_count();
+  r.sim_time = sys.time();
+  r.wall_seconds = progress.elapsed();
+  r.frames = frames.frames();
+  r.rebuilds = sys.neighbors().rebuild_count();
+  r.final_state = d;
+  r.output_directory = dir;
+  return r;
+}
+
 }  // namespace
 
 RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* log) {
@@ -68,13 +91,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
   DemSystem sys(c.particles, c.walls, c.materials, c.overrides, c.settings);
   const double dt = sys.time_step();
   const long total = long(std::ceil(end_time / dt - 1e-9));
-  std::fprintf(log,
-               "winnow dem: case '%s' | %zu particles, %zu walls, %zu materials | dt = %.4g s (%.1f%% of Rayleigh "
-               "time %.4g s) | %ld steps to t = %.4g s | backend %s x%d\n",
-               c.name.c_str(), c.particles.size(), c.walls.size(), c.materials.size(), dt, 100.0 * dt / c.rayleigh_time,
-               c.rayleigh_time, total, end_time, backend_name(), backend_parallelism());
-  std::fprintf(log, "output: %s/particles.pvd (open in ParaView)\n", dir.c_str());
-
+  print_header(c, total, end_time, dir, log);
   check_initial_overlap(sys, log);
   FrameWriter frames(dir);
   frames.write(sys);
@@ -98,15 +115,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
   d = sys.diagnostics();
   check_finite(d, sys, c.rayleigh_time);
   progress.finish(sys.time(), sys.step_count(), status(d));
-
-  RunSummary r;
-  r.steps = sys.step_count();
-  r.sim_time = sys.time();
-  r.wall_seconds = progress.elapsed();
-  r.frames = frames.frames();
-  r.rebuilds = sys.neighbors().rebuild_count();
-  r.final_state = d;
-  r.output_directory = dir;
+  const RunSummary r = summarize(sys, frames, progress, d, dir);
   std::fprintf(log, "done: %ld steps in %s, %d frames, %ld neighbour-list builds\n", r.steps,
                format_duration(r.wall_seconds).c_str(), r.frames, r.rebuilds);
   return r;
