@@ -50,19 +50,42 @@ struct Displacement2 {
   }
 };
 
+// Bits needed to count 0 .. n-1.
+int bits_for(int n) {
+  int b = 0;
+  while ((1 << b) < n) ++b;
+  return b;
+}
+
+// Z-order (Morton) code of a bin: the bits of its three coordinates
+// interleaved, lowest first, each axis with as many bits as it needs. Sorting
+// particles by it keeps bins that are close in space close in memory.
+WINNOW_HD_INLINE std::uint32_t morton_key(unsigned cx, unsigned cy, unsigned cz, int bx, int by, int bz) {
+  std::uint32_t key = 0;
+  int out = 0;
+  const int top = bx > by ? (bx > bz ? bx : bz) : (by > bz ? by : bz);
+  for (int b = 0; b < top; ++b) {
+    if (b < bx) key |= ((cx >> b) & 1u) << out++;
+    if (b < by) key |= ((cy >> b) & 1u) << out++;
+    if (b < bz) key |= ((cz >> b) & 1u) << out++;
+  }
+  return key;
+}
+
 // Visits every particle j > i in the 27 bins around particle i that lies
 // within the neighbour cutoff r_i + r_j + skin.
 struct BinGrid {
   const Vec3* pos;
   const double* radius;
-  const std::uint32_t* keys;
-  const int* cell_start;
+  const std::uint32_t* cell_of;  // row-major bin index of each (sorted) particle
+  const int* cell_start;         // particles of bin c are [cell_start[c], cell_end[c])
+  const int* cell_end;
   int nx, ny, nz;
   double skin;
 
   template <class Visit>
   WINNOW_HD void for_each_neighbor(int i, Visit&& visit) const {
-    const std::uint32_t key = keys[i];
+    const std::uint32_t key = cell_of[i];
     const int cx = int(key % unsigned(nx));
     const int cy = int((key / unsigned(nx)) % unsigned(ny));
     const int cz = int(key / (unsigned(nx) * unsigned(ny)));
@@ -75,7 +98,7 @@ struct BinGrid {
         for (int x = cx - 1; x <= cx + 1; ++x) {
           if (x < 0 || x >= nx) continue;
           const unsigned c = (unsigned(z) * unsigned(ny) + unsigned(y)) * unsigned(nx) + unsigned(x);
-          const int end = cell_start[c + 1];
+          const int end = cell_end[c];
           for (int j = cell_start[c] > i + 1 ? cell_start[c] : i + 1; j < end; ++j) {
             const double cut = ri + radius[j] + skin;
             if (norm2(xi - pos[j]) < cut * cut) visit(j);
@@ -105,17 +128,19 @@ void NeighborList::bin_and_sort(Particles& p) {
       throw std::runtime_error("a particle position is not finite (NaN or infinity): the simulation has "
                                "become unstable; reduce the time step");
   // Bins at least one cutoff wide; widened if the particles spread so far
-  // that a dense grid would need more than max(8n, 2^20) bins.
+  // that a dense grid would need more than max(8n, 2^20) bins or the Morton
+  // code more than 31 bits.
   double h = 2.0 * b.max_radius + skin_;
   const double max_cells = std::fmax(8.0 * double(n), double(1 << 20));
   for (;;) {
     for (int d = 0; d < 3; ++d) {
       const double extent = d == 0 ? b.hi.x - b.lo.x : (d == 1 ? b.hi.y - b.lo.y : b.hi.z - b.lo.z);
-      dims_[d] = int(std::floor(extent / h)) + 1;
+      dims_[d] = int(std::fmin(std::floor(extent / h), 1e9)) + 1;
     }
     const double cells = double(dims_[0]) * dims_[1] * dims_[2];
-    if (cells <= max_cells) break;
-    h *= std::cbrt(cells / max_cells) * 1.01;
+    const int bits = bits_for(dims_[0]) + bits_for(dims_[1]) + bits_for(dims_[2]);
+    if (cells <= max_cells && bits <= 31) break;
+    h *= std::fmax(std::cbrt(cells / max_cells), 1.26) * 1.01;
   }
   bin_size_ = h;
   grid_origin_ = b.lo;
@@ -127,27 +152,49 @@ void NeighborList::bin_and_sort(Particles& p) {
   const Vec3* pos = p.pos.data();
   const Vec3 o = grid_origin_;
   const int nx = dims_[0], ny = dims_[1], nz = dims_[2];
-  parallel_for(n, [=] WINNOW_HD(std::size_t i) {
-    int cx = int((pos[i].x - o.x) / h), cy = int((pos[i].y - o.y) / h), cz = int((pos[i].z - o.z) / h);
+  const int bx = bits_for(nx), by = bits_for(ny), bz = bits_for(nz);
+  auto bin_of = [=] WINNOW_HD(Vec3 x, int& cx, int& cy, int& cz) {
+    cx = int((x.x - o.x) / h);
+    cy = int((x.y - o.y) / h);
+    cz = int((x.z - o.z) / h);
     cx = cx < nx ? cx : nx - 1;
     cy = cy < ny ? cy : ny - 1;
     cz = cz < nz ? cz : nz - 1;
-    keys[i] = (unsigned(cz) * unsigned(ny) + unsigned(cy)) * unsigned(nx) + unsigned(cx);
+  };
+  parallel_for(n, [=] WINNOW_HD(std::size_t i) {
+    int cx, cy, cz;
+    bin_of(pos[i], cx, cy, cz);
+    keys[i] = morton_key(unsigned(cx), unsigned(cy), unsigned(cz), bx, by, bz);
     order[i] = int(i);
   });
   stable_sort_by_key(keys, order, n);
   p.permute(order_);
 
+  // Each bin's particles are now contiguous; record where, by row-major bin.
   const std::size_t ncells = std::size_t(nx) * ny * nz;
-  cell_start_.resize(ncells + 1);
-  thrust::lower_bound(WINNOW_THRUST_POLICY, keys, keys + n, thrust::counting_iterator<std::uint32_t>(0),
-                      thrust::counting_iterator<std::uint32_t>(std::uint32_t(ncells + 1)), cell_start_.data());
+  cell_of_.resize(n);
+  cell_start_.resize(ncells);
+  cell_end_.resize(ncells);
+  cell_start_.fill_zero();
+  cell_end_.fill_zero();
+  std::uint32_t* cell_of = cell_of_.data();
+  int* start = cell_start_.data();
+  int* end = cell_end_.data();
+  const Vec3* sorted = p.pos.data();
+  parallel_for(n, [=] WINNOW_HD(std::size_t k) {
+    int cx, cy, cz;
+    bin_of(sorted[k], cx, cy, cz);
+    const std::uint32_t c = (unsigned(cz) * unsigned(ny) + unsigned(cy)) * unsigned(nx) + unsigned(cx);
+    cell_of[k] = c;
+    if (k == 0 || keys[k] != keys[k - 1]) start[c] = int(k);
+    if (k + 1 == n || keys[k] != keys[k + 1]) end[c] = int(k + 1);
+  });
 }
 
 void NeighborList::count_and_fill(Particles& p) {
   const std::size_t n = p.size();
-  const BinGrid grid{p.pos.data(), p.radius.data(), keys_.data(), cell_start_.data(),
-                     dims_[0],     dims_[1],        dims_[2],     skin_};
+  const BinGrid grid{p.pos.data(), p.radius.data(), cell_of_.data(), cell_start_.data(), cell_end_.data(),
+                     dims_[0],     dims_[1],        dims_[2],        skin_};
   counts_.resize(n + 1);
   int* counts = counts_.data();
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {

@@ -1,7 +1,7 @@
 #pragma once
 // Neighbour search on uniform bins (side = largest diameter + skin).
-// Particles are binned by a radix sort of their bin index, which also keeps
-// spatial neighbours close in memory. The half list (j > i in sorted order)
+// Particles are binned by a radix sort of their bin's Z-order (Morton)
+// index, which also keeps spatial neighbours close in memory. The half list (j > i in sorted order)
 // holds every pair within r_i + r_j + skin and is rebuilt only when some
 // particle has moved more than half the skin since the last build. Contact
 // history moves to the new list by partner id.
@@ -68,9 +68,10 @@ class NeighborList {
   Vec3 grid_origin_;
   int dims_[3] = {0, 0, 0};
   DeviceArray<Vec3> pos_at_build_;
-  DeviceArray<std::uint32_t> keys_;
+  DeviceArray<std::uint32_t> keys_;  // Morton code of each particle's bin
+  DeviceArray<std::uint32_t> cell_of_;
   DeviceArray<int> order_;
-  DeviceArray<int> cell_start_;
+  DeviceArray<int> cell_start_, cell_end_;
   DeviceArray<int> counts_;
 };
 
