@@ -38,6 +38,20 @@ inline Wall plane(Vec3 point, Vec3 normal, int material) {
   return w;
 }
 
+// A 2 half_u x 2 half_v rectangle centred at c in the plane z = c.z (normal +z).
+inline Wall rectangle_z(Vec3 c, double half_u, double half_v, int material) {
+  Wall w;
+  w.kind = WallKind::bounded_plane;
+  w.point = c;
+  w.normal = {0, 0, 1};
+  w.axis_u = {1, 0, 0};
+  w.axis_v = {0, 1, 0};
+  w.half_u = half_u;
+  w.half_v = half_v;
+  w.material = material;
+  return w;
+}
+
 inline double sphere_mass(double density, double r) { return density * 4.0 / 3.0 * pi * r * r * r; }
 
 struct Scene {

@@ -53,6 +53,17 @@ ImpactRecord record_impact(DemSystem& sys, bool two_spheres, long max_steps) {
   return rec;
 }
 
+// Peak overlap, peak force and contact duration within 1% of Hertz theory,
+// and the theory itself within 1% of the published figures.
+void expect_hertz(const ImpactRecord& rec, const HertzImpact& h, const HertzImpact& published) {
+  EXPECT_NEAR(rec.max_overlap, h.max_overlap, 0.01 * h.max_overlap);
+  EXPECT_NEAR(rec.max_force, h.max_force, 0.01 * h.max_force);
+  EXPECT_NEAR(rec.t_end - rec.t_start, h.duration, 0.01 * h.duration);
+  EXPECT_NEAR(h.max_overlap, published.max_overlap, 0.01 * published.max_overlap);
+  EXPECT_NEAR(h.max_force, published.max_force, 0.01 * published.max_force);
+  EXPECT_NEAR(h.duration, published.duration, 0.01 * published.duration);
+}
+
 }  // namespace
 
 // Test 1: two glass spheres, R = 10 mm, head-on at 10 m/s each (E 48 GPa,
@@ -69,14 +80,7 @@ TEST(ChungOoi, Test1HeadOnSphereSphereMatchesHertzWithin1Percent) {
   s.settings.time_step = h.duration / 2000.0;
   DemSystem sys = s.make();
   const ImpactRecord rec = record_impact(sys, true, 10000);
-
-  EXPECT_NEAR(rec.max_overlap, h.max_overlap, 0.01 * h.max_overlap);
-  EXPECT_NEAR(rec.max_force, h.max_force, 0.01 * h.max_force);
-  EXPECT_NEAR(rec.t_end - rec.t_start, h.duration, 0.01 * h.duration);
-  // Cross-check of the theory itself against the published figures.
-  EXPECT_NEAR(h.max_overlap, 274e-6, 0.01 * 274e-6);
-  EXPECT_NEAR(h.max_force, 10.70e3, 0.01 * 10.70e3);
-  EXPECT_NEAR(h.duration, 40.4e-6, 0.01 * 40.4e-6);
+  expect_hertz(rec, h, {274e-6, 10.70e3, 40.4e-6});
   // Elastic: the spheres separate at the speed they met.
   EXPECT_NEAR(-rec.vel.x, v, 1e-3 * v);
 }
@@ -96,13 +100,7 @@ TEST(ChungOoi, Test2SpherePlaneMatchesHertzWithin1Percent) {
   s.settings.time_step = h.duration / 2000.0;
   DemSystem sys = s.make();
   const ImpactRecord rec = record_impact(sys, false, 10000);
-
-  EXPECT_NEAR(rec.max_overlap, h.max_overlap, 0.01 * h.max_overlap);
-  EXPECT_NEAR(rec.max_force, h.max_force, 0.01 * h.max_force);
-  EXPECT_NEAR(rec.t_end - rec.t_start, h.duration, 0.01 * h.duration);
-  EXPECT_NEAR(h.max_overlap, 49.7e-6, 0.01 * 49.7e-6);
-  EXPECT_NEAR(h.max_force, 11.37e3, 0.01 * 11.37e3);
-  EXPECT_NEAR(h.duration, 0.732e-3, 0.01 * 0.732e-3);
+  expect_hertz(rec, h, {49.7e-6, 11.37e3, 0.732e-3});
   EXPECT_NEAR(rec.vel.z, v, 1e-3 * v);
 }
 

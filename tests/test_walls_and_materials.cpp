@@ -21,14 +21,7 @@ TEST(Walls, PlaneIsTwoSided) {
 }
 
 TEST(Walls, RectangleFaceEdgeAndCorner) {
-  Wall w;
-  w.kind = WallKind::bounded_plane;
-  w.point = {0, 0, 0};
-  w.normal = {0, 0, 1};
-  w.axis_u = {1, 0, 0};
-  w.axis_v = {0, 1, 0};
-  w.half_u = 1.0;
-  w.half_v = 0.5;
+  const Wall w = rectangle_z({0, 0, 0}, 1.0, 0.5, 0);
   Vec3 n;
   double overlap;
   ASSERT_TRUE(wall_contact(w, {0.3, 0.2, 0.4}, 0.5, n, overlap));  // face
@@ -65,14 +58,7 @@ TEST(Walls, SolidBoxFaceEdgeAndInside) {
 TEST(Walls, SphereBouncesOnRectangleAndMissesBesideIt) {
   Scene s;
   s.materials.push_back(material(1e8, 0.3, 2500.0, 1.0, 0.0));
-  Wall w;
-  w.kind = WallKind::bounded_plane;
-  w.point = {0, 0, 0};
-  w.normal = {0, 0, 1};
-  w.axis_u = {1, 0, 0};
-  w.axis_v = {0, 1, 0};
-  w.half_u = w.half_v = 0.02;
-  s.walls.push_back(w);
+  s.walls.push_back(rectangle_z({0, 0, 0}, 0.02, 0.02, 0));
   s.settings.gravity = {0, 0, -9.81};
   const double r = 2e-3;
   s.add_sphere({0, 0, 0.01}, {}, r);
