@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   dem->add_option("-o,--output", options.output_directory, "Output folder (overrides [output] directory)");
   dem->add_option("--end-time", options.end_time, "Simulated end time in s (overrides [simulation] end_time)")
       ->check(CLI::PositiveNumber);
+  dem->add_option("--restart", options.restart_file, "Continue from a checkpoint (OUTPUT/checkpoint.wnc)")
+      ->check(CLI::ExistingFile);
 
   CLI11_PARSE(app, argc, argv);
   try {

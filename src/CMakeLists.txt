@@ -31,7 +31,8 @@ add_library(winnow_io STATIC
   io/toml_reader.cpp
   io/vtk_writer.cpp
   io/progress.cpp
-  io/dem_run.cpp)
+  io/dem_run.cpp
+  io/checkpoint.cpp)
 target_include_directories(winnow_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_io PUBLIC winnow_dem tomlplusplus::tomlplusplus fmt::fmt)
 winnow_target_defaults(winnow_io)

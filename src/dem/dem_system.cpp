@@ -1,5 +1,6 @@
 #include "dem/dem_system.hpp"
 
+#include <fmt/format.h>
 #include <stdexcept>
 
 #include "dem/integrator.hpp"
@@ -41,6 +42,36 @@ void DemSystem::step() {
 
 void DemSystem::run(long steps) {
   for (long s = 0; s < steps; ++s) step();
+}
+
+DemState DemSystem::save() const {
+  DemState s;
+  s.time = time_;
+  s.steps = steps_;
+  s.time_step = settings_.time_step;
+  s.particles = particles_.download();
+  s.list = list_.save();
+  s.walls = wall_contacts_.save();
+  return s;
+}
+
+void DemSystem::restore(const DemState& s) {
+  if (s.walls.n_walls != int(walls_.size()))
+    throw std::invalid_argument(fmt::format("the checkpoint has {} walls, the case {}", s.walls.n_walls, walls_.size()));
+  if (s.time_step != settings_.time_step)
+    throw std::invalid_argument(fmt::format("the checkpoint was written with time step {:.6g} s, the case now gives "
+                                            "{:.6g} s; a restart must keep the time step",
+                                            s.time_step, settings_.time_step));
+  for (int m : s.particles.material)
+    if (m < 0 || m >= int(materials_.size()))
+      throw std::invalid_argument(fmt::format("the checkpoint uses material index {} but the case defines {} materials",
+                                              m, materials_.size()));
+  const std::size_t n = s.particles.size();
+  particles_.upload(s.particles);
+  list_.restore(s.list, n);
+  wall_contacts_.restore(s.walls, n);
+  time_ = s.time;
+  steps_ = s.steps;
 }
 
 void DemSystem::rebuild_neighbor_list() { list_.rebuild(particles_, wall_contacts_); }

@@ -40,6 +40,12 @@ class DemSystem {
   Particles& particles() { return particles_; }
   const NeighborList& neighbors() const { return list_; }
   Diagnostics diagnostics();
+  // The whole evolving state (checkpoints), and continuing from such a
+  // state: the run then proceeds bit for bit as the one that saved it.
+  // restore() throws std::invalid_argument if the state does not fit this
+  // system (walls, time step).
+  DemState save() const;
+  void restore(const DemState& s);
   // Particle state copied to the host, in id order.
   HostParticles particles_by_id() const;
 

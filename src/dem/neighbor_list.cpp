@@ -323,4 +323,45 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls) {
   ++rebuilds_;
 }
 
+NeighborListState NeighborList::save() const {
+  NeighborListState s;
+  s.rebuilds = rebuilds_;
+  s.pos_at_build = pos_at_build_.to_host();
+  s.row_start = row_start.to_host();
+  s.partner = partner.to_host();
+  s.reverse_start = reverse_start.to_host();
+  s.reverse_pair = reverse_pair.to_host();
+  s.reverse_slot = reverse_slot.to_host();
+  s.partner_id = partner_id.to_host();
+  s.shear = shear.to_host();
+  s.rolling_spring = rolling_spring.to_host();
+  s.force_on_j = force_on_j.to_host();
+  s.torque_on_j = torque_on_j.to_host();
+  s.touching = touching.to_host();
+  return s;
+}
+
+void NeighborList::restore(const NeighborListState& s, std::size_t n) {
+  const std::size_t m = s.partner.size();
+  const bool rows_fit = s.row_start.size() == n + 1 && s.reverse_start.size() == n + 1 && s.pos_at_build.size() == n;
+  const bool pairs_fit = s.reverse_pair.size() == m && s.reverse_slot.size() == m && s.partner_id.size() == m &&
+                         s.shear.size() == m && s.rolling_spring.size() == m && s.force_on_j.size() == m &&
+                         s.torque_on_j.size() == m && s.touching.size() == m;
+  if (!rows_fit || !pairs_fit) throw std::invalid_argument("neighbour-list state does not match the particle count");
+  rebuilds_ = s.rebuilds;
+  pos_at_build_.assign(s.pos_at_build);
+  row_start.assign(s.row_start);
+  partner.assign(s.partner);
+  reverse_start.assign(s.reverse_start);
+  reverse_pair.assign(s.reverse_pair);
+  reverse_slot.assign(s.reverse_slot);
+  partner_id.assign(s.partner_id);
+  shear.assign(s.shear);
+  rolling_spring.assign(s.rolling_spring);
+  force_on_j.assign(s.force_on_j);
+  torque_on_j.assign(s.torque_on_j);
+  touching.assign(s.touching);
+  built_ = true;
+}
+
 }  // namespace winnow

@@ -9,6 +9,7 @@
 
 #include "core/device_array.hpp"
 #include "dem/contact_law.hpp"
+#include "dem/dem_state.hpp"
 #include "dem/particles.hpp"
 #include "dem/wall_contacts.hpp"
 
@@ -25,6 +26,10 @@ class NeighborList {
   // Sorts the particles by bin (permuting them and their wall contacts),
   // builds the list and carries the pair history over.
   void rebuild(Particles& p, WallContacts& walls);
+
+  // Copies the list as built (for checkpoints) and puts such a copy back.
+  NeighborListState save() const;
+  void restore(const NeighborListState& s, std::size_t n_particles);
 
   double skin() const { return skin_; }
   std::size_t pair_count() const { return partner.size(); }

@@ -1,5 +1,7 @@
 #include "dem/wall_contacts.hpp"
 
+#include <stdexcept>
+
 #include "core/parallel_for.hpp"
 #include "core/permute.hpp"
 
@@ -12,6 +14,15 @@ void WallContacts::reset(std::size_t n_particles, int n_walls) {
   history.fill_zero();
   active.resize(n_particles);
   active.fill_zero();
+}
+
+void WallContacts::restore(const WallContactsState& s, std::size_t n_particles) {
+  if (s.active.size() != n_particles || s.history.size() != std::size_t(s.n_walls) * n_particles)
+    throw std::invalid_argument("wall-contact state does not match the particle count");
+  n_ = n_particles;
+  n_walls_ = s.n_walls;
+  history.assign(s.history);
+  active.assign(s.active);
 }
 
 void WallContacts::permute(const DeviceArray<int>& order) {

@@ -6,6 +6,7 @@
 
 #include "core/device_array.hpp"
 #include "dem/contact_law.hpp"
+#include "dem/dem_state.hpp"
 
 namespace winnow {
 
@@ -21,6 +22,9 @@ class WallContacts {
   // Follows a re-sort of the particles: new[k] = old[order[k]].
   void permute(const DeviceArray<int>& order);
   WallContactsView view() { return {history.data(), active.data(), n_walls_}; }
+  WallContactsState save() const { return {n_walls_, history.to_host(), active.to_host()}; }
+  // Throws std::invalid_argument if the state does not fit n_particles.
+  void restore(const WallContactsState& s, std::size_t n_particles);
   int n_walls() const { return n_walls_; }
 
  private:

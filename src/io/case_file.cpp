@@ -241,6 +241,7 @@ void read_output(TableReader& top, DemCase& c) {
   c.output.directory = std::filesystem::path(dir).is_absolute() ? dir : (case_dir / dir).string();
   c.output.interval = r.number("interval", 0.0, non_negative());
   c.output.progress_interval = r.number("progress_interval", 2.0, positive());
+  c.output.checkpoint_interval = r.number("checkpoint_interval", 0.0, non_negative());
   r.finish();
 }
 

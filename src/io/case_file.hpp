@@ -14,6 +14,7 @@ struct OutputSettings {
   std::string directory;            // absolute or relative to the working directory
   double interval = 0.0;            // simulated seconds between VTK frames; 0 = first and last only
   double progress_interval = 2.0;   // wall-clock seconds between progress lines
+  double checkpoint_interval = 0.0; // simulated seconds between checkpoints; 0 = at the end only
 };
 
 struct DemCase {

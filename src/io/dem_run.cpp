@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/device_memory.hpp"
+#include "io/checkpoint.hpp"
 #include "io/progress.hpp"
 #include "io/vtk_writer.hpp"
 
@@ -15,8 +16,11 @@ namespace {
 
 class FrameWriter {
  public:
-  explicit FrameWriter(const std::string& dir) : dir_(dir), series_((std::filesystem::path(dir) / "particles.pvd").string()) {
+  // A restarted run keeps the frames the first run wrote before `time`.
+  FrameWriter(const std::string& dir, double time)
+      : dir_(dir), series_((std::filesystem::path(dir) / "particles.pvd").string()) {
     std::filesystem::create_directories(dir);
+    if (time > 0.0) frames_ = series_.keep_existing_before(time);
   }
   void write(DemSystem& sys) {
     const std::string name = fmt::format("particles_{:06d}.vtp", frames_);
@@ -60,6 +64,12 @@ std::string status(const Diagnostics& d) {
                      100.0 * d.max_overlap_ratio, d.particle_contacts + d.wall_contacts);
 }
 
+// The first multiple of `interval` after time t (by more than half a step).
+double next_multiple(double interval, double t, double dt) {
+  if (interval <= 0.0) return INFINITY;
+  return (std::floor((t + 0.5 * dt) / interval) + 1.0) * interval;
+}
+
 void print_header(const DemCase& c, long total, double end_time, const std::string& dir, std::FILE* log) {
   const double dt = c.settings.time_step;
   std::fprintf(log,
@@ -92,18 +102,34 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
   const double dt = sys.time_step();
   const long total = long(std::ceil(end_time / dt - 1e-9));
   print_header(c, total, end_time, dir, log);
-  check_initial_overlap(sys, log);
-  FrameWriter frames(dir);
-  frames.write(sys);
+  if (!options.restart_file.empty()) {
+    try {
+      sys.restore(read_checkpoint(options.restart_file));
+    } catch (const std::invalid_argument& e) {
+      throw CheckpointError(fmt::format("cannot restart from {}: {}", options.restart_file, e.what()));
+    }
+    std::fprintf(log, "restarted from %s at t = %.6g s (step %ld)\n", options.restart_file.c_str(), sys.time(),
+                 sys.step_count());
+  } else {
+    check_initial_overlap(sys, log);
+  }
+  const std::string checkpoint = (std::filesystem::path(dir) / "checkpoint.wnc").string();
+  FrameWriter frames(dir, sys.time());
+  if (sys.step_count() == 0) frames.write(sys);
   Progress progress(end_time, c.output.progress_interval, log);
-  double next_frame = c.output.interval;
+  double next_frame = next_multiple(c.output.interval, sys.time(), dt);
+  double next_checkpoint = next_multiple(c.output.checkpoint_interval, sys.time(), dt);
   Diagnostics d;
-  for (long s = 1; s <= total; ++s) {
+  for (long s = sys.step_count() + 1; s <= total; ++s) {
     sys.step();
     const bool last = s == total;
     if (c.output.interval > 0.0 && sys.time() >= next_frame - 0.5 * dt && !last) {
       frames.write(sys);
-      while (next_frame <= sys.time() + 0.5 * dt) next_frame += c.output.interval;
+      next_frame = next_multiple(c.output.interval, sys.time(), dt);
+    }
+    if (c.output.checkpoint_interval > 0.0 && sys.time() >= next_checkpoint - 0.5 * dt && !last) {
+      write_checkpoint(checkpoint, sys.save());
+      next_checkpoint = next_multiple(c.output.checkpoint_interval, sys.time(), dt);
     }
     if (s % 32 == 0 && !last && progress.due()) {
       d = sys.diagnostics();
@@ -112,12 +138,13 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
     }
   }
   frames.write(sys);
+  write_checkpoint(checkpoint, sys.save());
   d = sys.diagnostics();
   check_finite(d, sys, c.rayleigh_time);
   progress.finish(sys.time(), sys.step_count(), status(d));
   const RunSummary r = summarize(sys, frames, progress, d, dir);
-  std::fprintf(log, "done: %ld steps in %s, %d frames, %ld neighbour-list builds\n", r.steps,
-               format_duration(r.wall_seconds).c_str(), r.frames, r.rebuilds);
+  std::fprintf(log, "done: %ld steps in %s, %d frames, %ld neighbour-list builds; checkpoint %s\n", r.steps,
+               format_duration(r.wall_seconds).c_str(), r.frames, r.rebuilds, checkpoint.c_str());
   return r;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// `winnow dem CASE`: runs a DEM case to its end time, writing VTK frames and
-// a progress line.
+// `winnow dem CASE`: runs a DEM case to its end time, writing VTK frames, a
+// progress line and checkpoints (OUTPUT/checkpoint.wnc).
 #include <cstdio>
 #include <string>
 
@@ -12,6 +12,7 @@ namespace winnow {
 struct RunOptions {
   std::string output_directory;  // overrides [output] directory when not empty
   double end_time = 0.0;         // overrides [simulation] end_time when > 0
+  std::string restart_file;      // continue from this checkpoint when not empty
 };
 
 struct RunSummary {

@@ -88,6 +88,22 @@ void write_particles_vtp(const std::string& path, const HostParticles& p) {
   write_file_atomically(path, xml);
 }
 
+int PvdSeries::keep_existing_before(double time) {
+  frames_.clear();
+  std::FILE* f = std::fopen(path_.c_str(), "r");
+  if (!f) return 0;
+  char line[4096];
+  while (std::fgets(line, sizeof line, f)) {
+    double t = 0.0;
+    char file[1024];
+    if (std::sscanf(line, "<DataSet timestep=\"%lf\" group=\"\" part=\"0\" file=\"%1023[^\"]\"", &t, file) == 2 &&
+        t < time)
+      frames_.emplace_back(t, file);
+  }
+  std::fclose(f);
+  return int(frames_.size());
+}
+
 void PvdSeries::add(double time, const std::string& file) {
   frames_.emplace_back(time, file);
   std::string xml = "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"1.0\" byte_order=\"LittleEndian\">\n<Collection>\n";

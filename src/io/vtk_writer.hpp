@@ -16,6 +16,9 @@ class PvdSeries {
   explicit PvdSeries(std::string path) : path_(std::move(path)) {}
   // `file` is relative to the .pvd's folder.
   void add(double time, const std::string& file);
+  // Reads the frames an earlier run listed in this .pvd and keeps those
+  // before `time` (a restart continues the series); returns how many.
+  int keep_existing_before(double time);
 
  private:
   std::string path_;

@@ -1,0 +1,38 @@
+#pragma once
+// Everything that evolves in a DEM run, copied to the host: what a
+// checkpoint holds. Restoring it continues a run bit for bit, so it keeps
+// the particles in their current (sorted) order and the neighbour list as
+// built, not just the physical state.
+#include <cstdint>
+#include <vector>
+
+#include "dem/contact_law.hpp"
+#include "dem/particles.hpp"
+
+namespace winnow {
+
+struct NeighborListState {
+  long rebuilds = 0;
+  std::vector<Vec3> pos_at_build;
+  std::vector<int> row_start, partner, reverse_start, reverse_pair, reverse_slot;
+  std::vector<std::int64_t> partner_id;
+  std::vector<Vec3> shear, rolling_spring, force_on_j, torque_on_j;
+  std::vector<std::uint8_t> touching;
+};
+
+struct WallContactsState {
+  int n_walls = 0;
+  std::vector<ContactHistory> history;
+  std::vector<std::uint64_t> active;
+};
+
+struct DemState {
+  double time = 0.0;
+  long steps = 0;
+  double time_step = 0.0;
+  HostParticles particles;  // current order
+  NeighborListState list;
+  WallContactsState walls;
+};
+
+}  // namespace winnow

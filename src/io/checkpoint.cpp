@@ -1,0 +1,255 @@
+#include "io/checkpoint.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <fmt/format.h>
+#include <map>
+#include <unistd.h>
+
+namespace winnow {
+
+namespace {
+
+constexpr char magic[8] = {'W', 'I', 'N', 'N', 'O', 'W', 'C', 'K'};
+constexpr std::size_t tag_bytes = 16;
+
+// Little-endian layout is the machine's own (x86-64 and CUDA hosts); the
+// reader checks the magic, which a big-endian writer would not match.
+class Writer {
+ public:
+  template <class T>
+  void section(const char* tag, const std::vector<T>& v) {
+    char t[tag_bytes] = {};
+    std::strncpy(t, tag, tag_bytes - 1);
+    append(t, tag_bytes);
+    const std::uint64_t size = sizeof(T), count = v.size();
+    append(&size, sizeof size);
+    append(&count, sizeof count);
+    append(v.data(), v.size() * sizeof(T));
+    ++sections_;
+  }
+  std::string finish() {
+    std::string out(magic, sizeof magic);
+    const std::uint32_t version = checkpoint_format_version, sections = sections_;
+    out.append(reinterpret_cast<const char*>(&version), sizeof version);
+    out.append(reinterpret_cast<const char*>(&sections), sizeof sections);
+    out += body_;
+    const std::uint64_t sum = fnv1a64(reinterpret_cast<const unsigned char*>(out.data()), out.size());
+    out.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+    return out;
+  }
+
+ private:
+  void append(const void* p, std::size_t n) { body_.append(static_cast<const char*>(p), n); }
+  std::string body_;
+  std::uint32_t sections_ = 0;
+};
+
+struct Section {
+  std::uint64_t element_size, count;
+  const unsigned char* data;
+};
+
+class Reader {
+ public:
+  Reader(std::string path, std::string bytes) : path_(std::move(path)), bytes_(std::move(bytes)) {}
+
+  void parse() {
+    const std::size_t header = sizeof magic + 8, trailer = 8;
+    if (bytes_.size() < header + trailer || std::memcmp(bytes_.data(), magic, sizeof magic) != 0)
+      fail("not a Winnow checkpoint (no WINNOWCK header)");
+    std::uint32_t version, sections;
+    std::memcpy(&version, bytes_.data() + 8, 4);
+    std::memcpy(&sections, bytes_.data() + 12, 4);
+    if (version != checkpoint_format_version)
+      fail(fmt::format("format version {}; this Winnow reads version {}", version, checkpoint_format_version));
+    std::uint64_t stored;
+    std::memcpy(&stored, bytes_.data() + bytes_.size() - trailer, trailer);
+    const auto* base = reinterpret_cast<const unsigned char*>(bytes_.data());
+    const std::size_t end = bytes_.size() - trailer;
+    std::size_t at = header;
+    for (std::uint32_t s = 0; s < sections; ++s) {
+      if (end - at < tag_bytes + 16) fail(truncated(s));
+      std::string tag(bytes_.data() + at, strnlen(bytes_.data() + at, tag_bytes));
+      Section sec;
+      std::memcpy(&sec.element_size, base + at + tag_bytes, 8);
+      std::memcpy(&sec.count, base + at + tag_bytes + 8, 8);
+      at += tag_bytes + 16;
+      if (sec.element_size == 0 || sec.element_size > 64 || sec.count > (end - at) / sec.element_size)
+        fail(truncated(s));
+      sec.data = base + at;
+      at += sec.element_size * sec.count;
+      if (!sections_.emplace(tag, sec).second) fail(fmt::format("section '{}' appears twice", tag));
+    }
+    if (at != end) fail(fmt::format("{} unexpected bytes after the last section", end - at));
+    if (fnv1a64(base, end) != stored) fail("checksum mismatch: the file is corrupt");
+  }
+
+  template <class T>
+  std::vector<T> get(const char* tag) {
+    auto it = sections_.find(tag);
+    if (it == sections_.end()) fail(fmt::format("section '{}' is missing", tag));
+    const Section& s = it->second;
+    if (s.element_size != sizeof(T))
+      fail(fmt::format("section '{}' holds {}-byte values, expected {}", tag, s.element_size, sizeof(T)));
+    std::vector<T> v(s.count);
+    std::memcpy(v.data(), s.data, s.count * sizeof(T));
+    return v;
+  }
+
+  [[noreturn]] void fail(const std::string& why) const {
+    throw CheckpointError(fmt::format("cannot restart from {}: {}", path_, why));
+  }
+
+ private:
+  std::string truncated(std::uint32_t s) const {
+    return fmt::format("truncated or damaged in section {} ({} bytes in the file)", s + 1, bytes_.size());
+  }
+  std::string path_;
+  std::string bytes_;
+  std::map<std::string, Section> sections_;
+};
+
+void write_durably(const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  if (fd < 0) throw CheckpointError(fmt::format("cannot write {}: {}", tmp, std::strerror(errno)));
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      const int err = errno;
+      ::close(fd);
+      throw CheckpointError(fmt::format("cannot write {}: {}", tmp, std::strerror(err)));
+    }
+    done += std::size_t(w);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0)
+    throw CheckpointError(fmt::format("cannot flush {} to disk: {}", tmp, std::strerror(errno)));
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw CheckpointError(fmt::format("cannot rename {} to {}: {}", tmp, path, std::strerror(errno)));
+  // Make the rename itself durable.
+  const std::string dir = std::filesystem::absolute(path).parent_path().string();
+  const int dfd = ::open(dir.c_str(), O_RDONLY);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+
+}  // namespace
+
+std::uint64_t fnv1a64(const unsigned char* data, std::size_t n) {
+  std::uint64_t h = 14695981039346656037ull;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= data[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+void write_checkpoint(const std::string& path, const DemState& s) {
+  Writer w;
+  w.section("meta.f64", std::vector<double>{s.time, s.time_step});
+  w.section("meta.i64", std::vector<std::int64_t>{s.steps, s.list.rebuilds, s.walls.n_walls});
+  const HostParticles& p = s.particles;
+  w.section("p.pos", p.pos);
+  w.section("p.vel", p.vel);
+  w.section("p.omega", p.omega);
+  w.section("p.force", p.force);
+  w.section("p.torque", p.torque);
+  w.section("p.ext_force", p.ext_force);
+  w.section("p.ext_torque", p.ext_torque);
+  w.section("p.radius", p.radius);
+  w.section("p.mass", p.mass);
+  w.section("p.material", p.material);
+  w.section("p.id", p.id);
+  const NeighborListState& l = s.list;
+  w.section("nl.pos_at_build", l.pos_at_build);
+  w.section("nl.row_start", l.row_start);
+  w.section("nl.partner", l.partner);
+  w.section("nl.rev_start", l.reverse_start);
+  w.section("nl.rev_pair", l.reverse_pair);
+  w.section("nl.rev_slot", l.reverse_slot);
+  w.section("nl.partner_id", l.partner_id);
+  w.section("nl.shear", l.shear);
+  w.section("nl.rolling", l.rolling_spring);
+  w.section("nl.force_j", l.force_on_j);
+  w.section("nl.torque_j", l.torque_on_j);
+  w.section("nl.touching", l.touching);
+  w.section("w.history", s.walls.history);
+  w.section("w.active", s.walls.active);
+  write_durably(path, w.finish());
+}
+
+DemState read_checkpoint(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw CheckpointError(fmt::format("cannot restart from {}: {}", path, std::strerror(errno)));
+  std::string bytes;
+  char buf[1 << 16];
+  for (std::size_t got; (got = std::fread(buf, 1, sizeof buf, f)) > 0;) bytes.append(buf, got);
+  std::fclose(f);
+  Reader r(path, std::move(bytes));
+  r.parse();
+  DemState s;
+  const std::vector<double> mf = r.get<double>("meta.f64");
+  const std::vector<std::int64_t> mi = r.get<std::int64_t>("meta.i64");
+  if (mf.size() != 2 || mi.size() != 3) r.fail("the meta sections have the wrong length");
+  s.time = mf[0];
+  s.time_step = mf[1];
+  s.steps = long(mi[0]);
+  s.list.rebuilds = long(mi[1]);
+  s.walls.n_walls = int(mi[2]);
+  HostParticles& p = s.particles;
+  p.pos = r.get<Vec3>("p.pos");
+  p.vel = r.get<Vec3>("p.vel");
+  p.omega = r.get<Vec3>("p.omega");
+  p.force = r.get<Vec3>("p.force");
+  p.torque = r.get<Vec3>("p.torque");
+  p.ext_force = r.get<Vec3>("p.ext_force");
+  p.ext_torque = r.get<Vec3>("p.ext_torque");
+  p.radius = r.get<double>("p.radius");
+  p.mass = r.get<double>("p.mass");
+  p.material = r.get<int>("p.material");
+  p.id = r.get<std::int64_t>("p.id");
+  const std::size_t n = p.size();
+  for (std::size_t len : {p.vel.size(), p.omega.size(), p.force.size(), p.torque.size(), p.ext_force.size(),
+                          p.ext_torque.size(), p.radius.size(), p.mass.size(), p.material.size(), p.id.size()})
+    if (len != n) r.fail("the particle sections differ in length");
+  NeighborListState& l = s.list;
+  l.pos_at_build = r.get<Vec3>("nl.pos_at_build");
+  l.row_start = r.get<int>("nl.row_start");
+  l.partner = r.get<int>("nl.partner");
+  l.reverse_start = r.get<int>("nl.rev_start");
+  l.reverse_pair = r.get<int>("nl.rev_pair");
+  l.reverse_slot = r.get<int>("nl.rev_slot");
+  l.partner_id = r.get<std::int64_t>("nl.partner_id");
+  l.shear = r.get<Vec3>("nl.shear");
+  l.rolling_spring = r.get<Vec3>("nl.rolling");
+  l.force_on_j = r.get<Vec3>("nl.force_j");
+  l.torque_on_j = r.get<Vec3>("nl.torque_j");
+  l.touching = r.get<std::uint8_t>("nl.touching");
+  s.walls.history = r.get<ContactHistory>("w.history");
+  s.walls.active = r.get<std::uint64_t>("w.active");
+  // Indices must stay inside the arrays they index.
+  const std::size_t m = l.partner.size();
+  for (int j : l.partner)
+    if (j < 0 || std::size_t(j) >= n) r.fail("a neighbour index is out of range");
+  for (int q : l.reverse_pair)
+    if (q < 0 || std::size_t(q) >= m) r.fail("a reverse-pair index is out of range");
+  for (int q : l.reverse_slot)
+    if (q < 0 || std::size_t(q) >= m) r.fail("a reverse-slot index is out of range");
+  for (const std::vector<int>* rows : {&l.row_start, &l.reverse_start}) {
+    if (rows->size() != n + 1 || rows->front() != 0 || std::size_t(rows->back()) != m)
+      r.fail("the neighbour-list rows do not match the pair count");
+    for (std::size_t i = 0; i < n; ++i)
+      if ((*rows)[i] > (*rows)[i + 1]) r.fail("the neighbour-list rows are not ordered");
+  }
+  return s;
+}
+
+}  // namespace winnow

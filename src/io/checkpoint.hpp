@@ -1,0 +1,26 @@
+#pragma once
+// Checkpoints: the whole evolving DEM state in one binary file, written
+// atomically (temporary file, fsync, rename) with a format version and a
+// checksum; reading refuses a foreign, newer, truncated or corrupt file with
+// a message that says which. Format: docs/checkpoint-format.md.
+#include <stdexcept>
+#include <string>
+
+#include "dem/dem_state.hpp"
+
+namespace winnow {
+
+constexpr unsigned checkpoint_format_version = 1;
+
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+void write_checkpoint(const std::string& path, const DemState& state);
+DemState read_checkpoint(const std::string& path);
+
+// FNV-1a, 64 bit, over a byte range (the checkpoint's checksum).
+std::uint64_t fnv1a64(const unsigned char* data, std::size_t n);
+
+}  // namespace winnow

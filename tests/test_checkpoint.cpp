@@ -1,0 +1,173 @@
+// Checkpoint/restart: bit-identical continuation, and refusal of damaged files.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "dem_test_support.hpp"
+#include "dem/time_step.hpp"
+#include "io/case_file.hpp"
+#include "io/checkpoint.hpp"
+#include "io/dem_run.hpp"
+
+using namespace winnow;
+using namespace winnow::test;
+
+namespace {
+
+std::string scratch_file(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "winnow_checkpoint_tests";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+// Frictional spheres with elastic-plastic rolling poured into a box: contacts
+// with history, wall contacts and list rebuilds all happen.
+Scene pour() {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 2700.0, 0.6, 0.5, 0.05));
+  s.settings.contact.rolling = RollingModel::elastic_plastic;
+  s.settings.gravity = {0, 0, -9.81};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  const double r = 2e-3, spacing = 4.4e-3;
+  for (int i = 0; i < 7; ++i)
+    for (int j = 0; j < 7; ++j)
+      for (int k = 0; k < 7; ++k)
+        s.add_sphere({spacing * (i + 0.5), spacing * (j + 0.5), spacing * (k + 0.5)}, {u(rng), u(rng), u(rng)}, r);
+  for (Vec3 n : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}}) {
+    s.walls.push_back(plane({0, 0, 0}, n, 0));
+    s.walls.push_back(plane({7 * spacing, 7 * spacing, 0.1}, n, 0));
+  }
+  s.settings.time_step = 0.2 * rayleigh_time(s.materials[0], r);
+  s.settings.skin = 0.4e-3;
+  return s;
+}
+
+bool bitwise_equal(const HostParticles& a, const HostParticles& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::memcmp(&a.pos[i], &b.pos[i], sizeof(Vec3)) || std::memcmp(&a.vel[i], &b.vel[i], sizeof(Vec3)) ||
+        std::memcmp(&a.omega[i], &b.omega[i], sizeof(Vec3)) || std::memcmp(&a.force[i], &b.force[i], sizeof(Vec3)))
+      return false;
+  return true;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void dump(const std::string& path, const std::string& bytes) { std::ofstream(path, std::ios::binary) << bytes; }
+
+std::string restart_error(const std::string& path) {
+  try {
+    read_checkpoint(path);
+  } catch (const CheckpointError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+// A run stopped at step k, written to disk, read back into a fresh system
+// and continued ends bit-identical to the run that never stopped.
+TEST(Checkpoint, RestartAtStepKEndsBitIdentical) {
+  const Scene s = pour();
+  DemSystem straight = s.make();
+  straight.run(2500);
+
+  DemSystem first = s.make();
+  first.run(1100);
+  const std::string path = scratch_file("pour.wnc");
+  write_checkpoint(path, first.save());
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  DemSystem second = s.make();
+  second.restore(read_checkpoint(path));
+  EXPECT_EQ(second.step_count(), 1100);
+  second.run(1400);
+
+  EXPECT_GT(straight.neighbors().rebuild_count(), 5);
+  EXPECT_GT(straight.diagnostics().particle_contacts, 300);
+  EXPECT_EQ(second.time(), straight.time());
+  EXPECT_TRUE(bitwise_equal(straight.particles_by_id(), second.particles_by_id()));
+  EXPECT_EQ(second.neighbors().rebuild_count(), straight.neighbors().rebuild_count());
+}
+
+TEST(Checkpoint, DamagedFilesAreRefusedWithTheReason) {
+  DemSystem sys = pour().make();
+  sys.run(200);
+  const std::string good = scratch_file("good.wnc");
+  write_checkpoint(good, sys.save());
+  const std::string bytes = slurp(good);
+
+  const std::string bad = scratch_file("bad.wnc");
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x10;
+  dump(bad, flipped);
+  EXPECT_NE(restart_error(bad).find("checksum mismatch"), std::string::npos) << restart_error(bad);
+
+  dump(bad, bytes.substr(0, bytes.size() * 2 / 3));
+  EXPECT_NE(restart_error(bad).find("truncated"), std::string::npos) << restart_error(bad);
+
+  dump(bad, "this is not a checkpoint at all, just some text");
+  EXPECT_NE(restart_error(bad).find("not a Winnow checkpoint"), std::string::npos) << restart_error(bad);
+
+  std::string newer = bytes;
+  newer[8] = char(checkpoint_format_version + 1);
+  dump(bad, newer);
+  EXPECT_NE(restart_error(bad).find("format version 2; this Winnow reads version 1"), std::string::npos)
+      << restart_error(bad);
+
+  EXPECT_NE(restart_error(scratch_file("missing.wnc")).find("No such file"), std::string::npos);
+  EXPECT_EQ(restart_error(good), "");
+}
+
+// A checkpoint does not fit a case with other walls or another time step.
+TEST(Checkpoint, MismatchedCaseIsRefused) {
+  DemSystem sys = pour().make();
+  const DemState state = sys.save();
+  Scene fewer_walls = pour();
+  fewer_walls.walls.pop_back();
+  DemSystem other = fewer_walls.make();
+  EXPECT_THROW(other.restore(state), std::invalid_argument);
+  Scene other_dt = pour();
+  other_dt.settings.time_step *= 0.5;
+  DemSystem other2 = other_dt.make();
+  EXPECT_THROW(other2.restore(state), std::invalid_argument);
+}
+
+// Through `winnow dem`: a case run to t1 and restarted from its checkpoint
+// to t2 ends where the case run straight to t2 ends, bit for bit, and the
+// frame series continues.
+TEST(Checkpoint, RestartThroughTheRunDriver) {
+  const DemCase c = read_dem_case(std::string(WINNOW_SOURCE_DIR) + "/cases/settling_bed/case.toml");
+  std::FILE* quiet = std::fopen("/dev/null", "w");
+  RunOptions straight;
+  straight.output_directory = scratch_file("straight");
+  straight.end_time = 0.05;
+  run_dem_case(c, straight, quiet);
+  RunOptions first = straight;
+  first.output_directory = scratch_file("split");
+  first.end_time = 0.03;
+  run_dem_case(c, first, quiet);
+  RunOptions second = first;
+  second.end_time = 0.05;
+  second.restart_file = first.output_directory + "/checkpoint.wnc";
+  const RunSummary r = run_dem_case(c, second, quiet);
+  std::fclose(quiet);
+  const DemState a = read_checkpoint(straight.output_directory + "/checkpoint.wnc");
+  const DemState b = read_checkpoint(second.output_directory + "/checkpoint.wnc");
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_TRUE(bitwise_equal(a.particles, b.particles));
+  EXPECT_EQ(r.frames, 4);  // t = 0, 0.02 (first run), 0.04, 0.05 (restarted run)
+  const std::string pvd = slurp(second.output_directory + "/particles.pvd");
+  EXPECT_NE(pvd.find("particles_000001.vtp"), std::string::npos) << pvd;
+  EXPECT_NE(pvd.find("particles_000003.vtp"), std::string::npos) << pvd;
+}
