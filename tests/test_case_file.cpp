@@ -147,3 +147,19 @@ TEST(CaseFile, CoincidentParticlesAreRefusedBeforeTheRun) {
     EXPECT_NE(std::string(e.what()).find("start overlapping by 87%"), std::string::npos) << e.what();
   }
 }
+
+TEST(CaseFile, ReadsCylinderWalls) {
+  std::string text = valid_case;
+  text += "[[wall]]\ntype = \"cylinder\"\nmaterial = \"glass\"\ncenter = [0.05, 0.05, 0.0]\naxis = [0, 0, 2]\n"
+          "radius = 0.04\nlength = 0.1\nside = \"outside\"\n";
+  const DemCase c = read_dem_case(write_case(text));
+  ASSERT_EQ(c.walls.size(), 7u);
+  const Wall& w = c.walls.back();
+  EXPECT_EQ(w.kind, WallKind::cylinder);
+  EXPECT_DOUBLE_EQ(w.normal.z, 1.0);
+  EXPECT_DOUBLE_EQ(w.radius, 0.04);
+  EXPECT_DOUBLE_EQ(w.half_length, 0.05);
+  EXPECT_FALSE(w.inside);
+  const std::string err = error_of(replace(text, "side = \"outside\"", "side = \"out\""));
+  EXPECT_NE(err.find("side: unknown value \"out\""), std::string::npos) << err;
+}

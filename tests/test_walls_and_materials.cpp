@@ -129,3 +129,66 @@ TEST(Integrator, NonFiniteStateStopsWithAMessage) {
     EXPECT_NE(std::string(e.what()).find("reduce the time step"), std::string::npos) << e.what();
   }
 }
+
+namespace {
+Wall cylinder_x(double radius, bool inside, double length = 0.0) {
+  Wall w;
+  w.kind = WallKind::cylinder;
+  w.point = {0, 0, 0};
+  w.normal = {1, 0, 0};
+  w.radius = radius;
+  w.half_length = 0.5 * length;
+  w.inside = inside;
+  return w;
+}
+}  // namespace
+
+TEST(Walls, CylinderInsideAndOutside) {
+  Vec3 n;
+  double overlap;
+  const Wall tube = cylinder_x(1.0, true, 4.0);
+  ASSERT_TRUE(wall_contact(tube, {1.5, 0.0, -0.8}, 0.25, n, overlap));
+  EXPECT_NEAR(overlap, 0.05, 1e-12);
+  EXPECT_NEAR(n.z, 1.0, 1e-12);  // towards the axis
+  EXPECT_FALSE(wall_contact(tube, {0.0, 0.5, 0.0}, 0.25, n, overlap));
+  EXPECT_FALSE(wall_contact(tube, {2.5, 0.0, -0.8}, 0.25, n, overlap));  // beyond the open end
+  const Wall rod = cylinder_x(1.0, false);
+  ASSERT_TRUE(wall_contact(rod, {100.0, 0.6, 0.8}, 0.25, n, overlap));
+  EXPECT_NEAR(overlap, 0.25, 1e-12);
+  EXPECT_NEAR(n.y, 0.6, 1e-12);
+  EXPECT_NEAR(n.z, 0.8, 1e-12);
+  EXPECT_FALSE(wall_contact(rod, {0.0, 0.0, 1.3}, 0.25, n, overlap));
+}
+
+// Inside a horizontal drum (R 50 mm) a damped sphere comes to rest at the
+// bottom with the static Hertz overlap of a plane contact,
+// d = (3 m g / (4 E* sqrt(r)))^(2/3), within 1%; an elastic sphere thrown
+// radially across the drum comes back at the speed it left (1e-3).
+TEST(Walls, SphereInCylinderRestsAtStaticOverlapAndBouncesElastically) {
+  const double big_r = 0.05, r = 0.004, g = 9.81;
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 2500.0, 0.3, 0.3));
+  Wall w = cylinder_x(big_r, true);
+  s.walls.push_back(w);
+  s.settings.gravity = {0, 0, -g};
+  s.add_sphere({0, 0, -0.03}, {}, r);
+  s.settings.time_step = 0.1 * rayleigh_time(s.materials[0], r);
+  DemSystem sys = s.make();
+  sys.run(long(1.0 / sys.time_step()));
+  const HostParticles p = sys.particles_by_id();
+  const double e_star = effective_young_modulus(s.materials[0], s.materials[0]);
+  const double overlap = std::pow(3.0 * p.mass[0] * g / (4.0 * e_star * std::sqrt(r)), 2.0 / 3.0);
+  EXPECT_NEAR(-p.pos[0].z, big_r - r + overlap, 0.01 * overlap);
+  EXPECT_NEAR(p.pos[0].y, 0.0, 1e-9);
+
+  Scene e;
+  e.materials.push_back(material(1e7, 0.3, 2500.0, 1.0, 0.0));
+  e.walls.push_back(w);
+  e.add_sphere({0, 0, 0}, {0, 0.6, 0.8}, r);
+  e.settings.time_step = 0.02 * rayleigh_time(e.materials[0], r);
+  DemSystem bounce = e.make();
+  bounce.run(long((big_r - r) / 1.0 * 1.5 / bounce.time_step()));
+  const HostParticles q = bounce.particles_by_id();
+  EXPECT_NEAR(q.vel[0].y, -0.6, 1e-3);
+  EXPECT_NEAR(q.vel[0].z, -0.8, 1e-3);
+}

@@ -1,14 +1,14 @@
 #pragma once
-// Analytic walls: infinite planes, bounded (rectangular) planes and solid
-// axis-aligned boxes. A box container is six infinite planes (see the case
-// reader). Each wall has its own material; wall contacts use the same contact
+// Analytic walls: infinite planes, bounded (rectangular) planes, solid
+// axis-aligned boxes and cylinders (particles inside or outside). A box
+// container is six infinite planes (see the case reader). Each wall has its own material; wall contacts use the same contact
 // law with the wall as a partner of infinite radius and mass.
 #include "core/hd.hpp"
 #include "core/vec3.hpp"
 
 namespace winnow {
 
-enum class WallKind : int { plane = 0, bounded_plane = 1, box_obstacle = 2 };
+enum class WallKind : int { plane = 0, bounded_plane = 1, box_obstacle = 2, cylinder = 3 };
 
 struct Wall {
   WallKind kind = WallKind::plane;
@@ -18,11 +18,42 @@ struct Wall {
   Vec3 axis_u, axis_v;  // bounded plane: unit in-plane axes
   double half_u = 0.0, half_v = 0.0;  // bounded plane: half side lengths
   Vec3 lo, hi;   // box obstacle: corners
+  // cylinder: axis through `point` along unit `normal`, radius, half length
+  // (0 = infinite; an open tube, the rims do not touch), particles inside or out.
+  double radius = 0.0, half_length = 0.0;
+  bool inside = true;
 };
+
+// Sphere against a cylinder's mantle, treated like a plane at the contact
+// point (R* = particle radius, as LIGGGHTS does for its primitive walls).
+WINNOW_HD_INLINE bool cylinder_contact(const Wall& w, Vec3 x, double r, Vec3& n, double& overlap) {
+  const Vec3 rel = x - w.point;
+  const double a = dot(rel, w.normal);
+  if (w.half_length > 0.0 && fabs(a) > w.half_length) return false;
+  const Vec3 radial = rel - a * w.normal;
+  const double rho = norm(radial);
+  if (w.inside) {
+    overlap = rho + r - w.radius;
+    if (overlap <= 0.0 || rho == 0.0) return false;
+    n = (-1.0 / rho) * radial;
+    return true;
+  }
+  overlap = w.radius + r - rho;
+  if (overlap <= 0.0) return false;
+  if (rho > 0.0) {
+    n = (1.0 / rho) * radial;
+  } else {  // centre on the axis: push out along any direction normal to it
+    const Vec3 t = fabs(w.normal.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    n = cross(w.normal, t);
+    n = (1.0 / norm(n)) * n;
+  }
+  return true;
+}
 
 // Contact between a sphere (centre x, radius r) and a wall: unit normal from
 // the wall towards the centre and the overlap. Returns false when apart.
 WINNOW_HD_INLINE bool wall_contact(const Wall& w, Vec3 x, double r, Vec3& n, double& overlap) {
+  if (w.kind == WallKind::cylinder) return cylinder_contact(w, x, r, n, overlap);
   if (w.kind == WallKind::plane) {
     // Two-sided: the side the centre is on decides the normal.
     const double d = dot(x - w.point, w.normal);

@@ -95,7 +95,7 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
   if (!list) return;
   for (std::size_t k = 0; k < list->size(); ++k) {
     TableReader r(*list->get(k)->as_table(), c.file, fmt::format("[[wall]] #{}", k + 1));
-    const std::string type = r.choice("type", {"plane", "rectangle", "box", "solid_box"}, std::nullopt);
+    const std::string type = r.choice("type", {"plane", "rectangle", "box", "solid_box", "cylinder"}, std::nullopt);
     const int material = material_ref(r, index);
     Wall w;
     w.material = material;
@@ -103,6 +103,14 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
       w.kind = WallKind::plane;
       w.point = r.vec3("point");
       w.normal = unit(r, "normal");
+      c.walls.push_back(w);
+    } else if (type == "cylinder") {
+      w.kind = WallKind::cylinder;
+      w.point = r.vec3("center");
+      w.normal = unit(r, "axis");
+      w.radius = r.number("radius", std::nullopt, positive());
+      w.half_length = 0.5 * r.number("length", 0.0, non_negative());
+      w.inside = r.choice("side", {"inside", "outside"}, std::string("inside")) == "inside";
       c.walls.push_back(w);
     } else if (type == "rectangle") {
       w.kind = WallKind::bounded_plane;
