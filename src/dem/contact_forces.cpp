@@ -24,7 +24,7 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
     Vec3 f_sum, t_sum;  // i's own row, summed here; partners get slots
     for (int k = rows[i]; k < rows[i + 1]; ++k) {
       const int j = part[k];
-      const Vec3 d = xi - v.pos[j];
+      const Vec3 d = c.periodic.minimum_image(xi - v.pos[j]);
       const double rsum = ri + v.radius[j];
       const double dist2 = norm2(d);
       if (dist2 >= rsum * rsum) {

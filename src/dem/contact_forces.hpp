@@ -8,6 +8,7 @@
 #include "dem/neighbor_list.hpp"
 #include "dem/pair_properties.hpp"
 #include "dem/particles.hpp"
+#include "dem/periodic_box.hpp"
 #include "dem/wall_contacts.hpp"
 #include "dem/walls.hpp"
 
@@ -20,6 +21,7 @@ struct ForceContext {
   WallContactsView wall_contacts;
   ContactSettings settings;
   Vec3 gravity;
+  PeriodicBox periodic;
   double dt;  // spring increments use this; 0 evaluates forces without advancing history
   double half_kick;  // > 0: apply the second half kick of this length once the force is summed
 };

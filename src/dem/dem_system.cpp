@@ -9,12 +9,15 @@ namespace winnow {
 
 DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, std::vector<Material> materials,
                      const std::vector<PairOverride>& overrides, const DemSettings& settings)
-    : settings_(settings), materials_(std::move(materials)), walls_(std::move(walls)), list_(settings.skin) {
+    : settings_(settings), materials_(std::move(materials)), walls_(std::move(walls)),
+      list_(settings.skin, settings.periodic) {
   if (settings_.time_step <= 0.0) throw std::invalid_argument("DEM time step must be > 0");
   if (settings_.skin <= 0.0) throw std::invalid_argument("neighbour skin must be > 0");
   pair_table_.assign(pair_table(materials_, overrides));
   walls_device_.assign(walls_);
-  particles_.upload(particles);
+  HostParticles wrapped = particles;
+  for (Vec3& x : wrapped.pos) x = settings_.periodic.wrap(x);
+  particles_.upload(wrapped);
   wall_contacts_.reset(particles.size(), int(walls_.size()));
   list_.rebuild(particles_, wall_contacts_);
   compute_forces(0.0, 0.0);  // F(t = 0) without advancing any spring
@@ -22,7 +25,8 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
 
 ForceContext DemSystem::context(double dt, double half_kick) {
   return ForceContext{pair_table_.data(), int(materials_.size()), walls_device_.data(), wall_contacts_.view(),
-                      settings_.contact,  settings_.gravity,      dt,                   half_kick};
+                      settings_.contact,  settings_.gravity,      settings_.periodic,   dt,
+                      half_kick};
 }
 
 void DemSystem::compute_forces(double dt_history, double half_kick) {
@@ -33,7 +37,7 @@ void DemSystem::compute_forces(double dt_history, double half_kick) {
 
 void DemSystem::step() {
   const double dt = settings_.time_step;
-  kick_and_drift(particles_, dt);
+  kick_and_drift(particles_, dt, settings_.periodic);
   if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
   compute_forces(dt, 0.5 * dt);  // ends with the second half kick
   time_ += dt;

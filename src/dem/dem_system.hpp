@@ -8,6 +8,7 @@
 #include "dem/material.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/particles.hpp"
+#include "dem/periodic_box.hpp"
 #include "dem/walls.hpp"
 
 namespace winnow {
@@ -17,6 +18,7 @@ struct DemSettings {
   Vec3 gravity{0.0, 0.0, -9.81};
   double skin = 0.0;       // m, neighbour-list skin, > 0
   ContactSettings contact;
+  PeriodicBox periodic;    // none by default
 };
 
 class DemSystem {

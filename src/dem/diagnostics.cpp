@@ -37,7 +37,7 @@ struct ParticleDiagnostics {
     for (int k = rows[i]; k < rows[i + 1]; ++k) {
       const int j = part[k];
       const double rj = v.radius[j];
-      const double overlap = r + rj - norm(v.pos[i] - v.pos[j]);
+      const double overlap = r + rj - norm(c.periodic.minimum_image(v.pos[i] - v.pos[j]));
       if (overlap <= 0.0) continue;
       ++d.particle_contacts;
       d.elastic_energy += hertz_elastic_energy(props[v.material[j]].e_star, r * rj / (r + rj), overlap);

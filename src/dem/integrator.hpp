@@ -9,6 +9,7 @@
 #include "core/hd.hpp"
 #include "core/vec3.hpp"
 #include "dem/particles.hpp"
+#include "dem/periodic_box.hpp"
 
 namespace winnow {
 
@@ -19,6 +20,7 @@ WINNOW_HD_INLINE void half_kick(Vec3& vel, Vec3& omega, Vec3 force, Vec3 torque,
   omega += (h / (0.4 * mass * radius * radius)) * torque;
 }
 
-void kick_and_drift(Particles& p, double dt);
+// Also wraps positions into a periodic box's periodic axes.
+void kick_and_drift(Particles& p, double dt, const PeriodicBox& box);
 
 }  // namespace winnow

@@ -2,6 +2,7 @@
 
 #include <cfloat>
 #include <cmath>
+#include <fmt/format.h>
 #include <stdexcept>
 #include <thrust/binary_search.h>
 
@@ -44,8 +45,9 @@ struct ParticleBounds {
 struct Displacement2 {
   const Vec3* pos;
   const Vec3* ref;
+  PeriodicBox box;
   WINNOW_HD double operator()(std::size_t i) const {
-    const double d = norm2(pos[i] - ref[i]);
+    const double d = norm2(box.minimum_image(pos[i] - ref[i]));
     return d == d ? d : INFINITY;
   }
 };
@@ -72,6 +74,13 @@ WINNOW_HD_INLINE std::uint32_t morton_key(unsigned cx, unsigned cy, unsigned cz,
   return key;
 }
 
+// Bin index c along an axis of n bins, wrapped if periodic; -1 if outside.
+WINNOW_HD_INLINE int wrap_bin(int c, int n, bool periodic) {
+  if (c >= 0 && c < n) return c;
+  if (!periodic) return -1;
+  return c < 0 ? c + n : c - n;
+}
+
 // Visits every particle j > i in the 27 bins around particle i that lies
 // within the neighbour cutoff r_i + r_j + skin.
 struct BinGrid {
@@ -82,6 +91,7 @@ struct BinGrid {
   const int* cell_end;
   int nx, ny, nz;
   double skin;
+  PeriodicBox box;  // periodic axes: neighbour bins wrap, distances to the nearest image
 
   template <class Visit>
   WINNOW_HD void for_each_neighbor(int i, Visit&& visit) const {
@@ -91,17 +101,20 @@ struct BinGrid {
     const int cz = int(key / (unsigned(nx) * unsigned(ny)));
     const Vec3 xi = pos[i];
     const double ri = radius[i];
-    for (int z = cz - 1; z <= cz + 1; ++z) {
-      if (z < 0 || z >= nz) continue;
-      for (int y = cy - 1; y <= cy + 1; ++y) {
-        if (y < 0 || y >= ny) continue;
-        for (int x = cx - 1; x <= cx + 1; ++x) {
-          if (x < 0 || x >= nx) continue;
+    for (int dz = -1; dz <= 1; ++dz) {
+      const int z = wrap_bin(cz + dz, nz, box.periodic[2]);
+      if (z < 0) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        const int y = wrap_bin(cy + dy, ny, box.periodic[1]);
+        if (y < 0) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = wrap_bin(cx + dx, nx, box.periodic[0]);
+          if (x < 0) continue;
           const unsigned c = (unsigned(z) * unsigned(ny) + unsigned(y)) * unsigned(nx) + unsigned(x);
           const int end = cell_end[c];
           for (int j = cell_start[c] > i + 1 ? cell_start[c] : i + 1; j < end; ++j) {
             const double cut = ri + radius[j] + skin;
-            if (norm2(xi - pos[j]) < cut * cut) visit(j);
+            if (norm2(box.minimum_image(xi - pos[j])) < cut * cut) visit(j);
           }
         }
       }
@@ -114,7 +127,8 @@ struct BinGrid {
 bool NeighborList::needs_rebuild(const Particles& p) const {
   if (!built_ || pos_at_build_.size() != p.size()) return true;
   if (p.size() == 0) return false;
-  const double max2 = transform_reduce_index(p.size(), Displacement2{p.pos.data(), pos_at_build_.data()}, 0.0, MaxOp{});
+  const double max2 =
+      transform_reduce_index(p.size(), Displacement2{p.pos.data(), pos_at_build_.data(), box_}, 0.0, MaxOp{});
   return max2 > 0.25 * skin_ * skin_;
 }
 
@@ -132,10 +146,27 @@ void NeighborList::bin_and_sort(Particles& p) {
   // code more than 31 bits.
   double h = 2.0 * b.max_radius + skin_;
   const double max_cells = std::fmax(8.0 * double(n), double(1 << 20));
+  // A periodic axis is tiled exactly by its bins, from the box's lo face.
+  const double box_lo[3] = {box_.lo.x, box_.lo.y, box_.lo.z}, box_hi[3] = {box_.hi.x, box_.hi.y, box_.hi.z};
+  const double part_lo[3] = {b.lo.x, b.lo.y, b.lo.z}, part_hi[3] = {b.hi.x, b.hi.y, b.hi.z};
+  double width[3], origin[3];
   for (;;) {
     for (int d = 0; d < 3; ++d) {
-      const double extent = d == 0 ? b.hi.x - b.lo.x : (d == 1 ? b.hi.y - b.lo.y : b.hi.z - b.lo.z);
-      dims_[d] = int(std::fmin(std::floor(extent / h), 1e9)) + 1;
+      if (box_.periodic[d]) {
+        const double period = box_hi[d] - box_lo[d];
+        dims_[d] = int(std::fmin(std::floor(period / h), 1e9));
+        if (dims_[d] < 3)
+          throw std::invalid_argument(fmt::format(
+              "the periodic {} axis is {:.4g} m long, less than three neighbour bins of {:.4g} m (largest diameter "
+              "plus skin): make the periodic box longer or the skin smaller",
+              "xyz"[d], period, h));
+        width[d] = period / dims_[d];
+        origin[d] = box_lo[d];
+      } else {
+        dims_[d] = int(std::fmin(std::floor((part_hi[d] - part_lo[d]) / h), 1e9)) + 1;
+        width[d] = h;
+        origin[d] = part_lo[d];
+      }
     }
     const double cells = double(dims_[0]) * dims_[1] * dims_[2];
     const int bits = bits_for(dims_[0]) + bits_for(dims_[1]) + bits_for(dims_[2]);
@@ -143,7 +174,8 @@ void NeighborList::bin_and_sort(Particles& p) {
     h *= std::fmax(std::cbrt(cells / max_cells), 1.26) * 1.01;
   }
   bin_size_ = h;
-  grid_origin_ = b.lo;
+  bin_width_ = {width[0], width[1], width[2]};
+  grid_origin_ = {origin[0], origin[1], origin[2]};
 
   keys_.resize(n);
   order_.resize(n);
@@ -153,10 +185,14 @@ void NeighborList::bin_and_sort(Particles& p) {
   const Vec3 o = grid_origin_;
   const int nx = dims_[0], ny = dims_[1], nz = dims_[2];
   const int bx = bits_for(nx), by = bits_for(ny), bz = bits_for(nz);
+  const Vec3 w = bin_width_;
   auto bin_of = [=] WINNOW_HD(Vec3 x, int& cx, int& cy, int& cz) {
-    cx = int((x.x - o.x) / h);
-    cy = int((x.y - o.y) / h);
-    cz = int((x.z - o.z) / h);
+    cx = int((x.x - o.x) / w.x);
+    cy = int((x.y - o.y) / w.y);
+    cz = int((x.z - o.z) / w.z);
+    cx = cx > 0 ? cx : 0;
+    cy = cy > 0 ? cy : 0;
+    cz = cz > 0 ? cz : 0;
     cx = cx < nx ? cx : nx - 1;
     cy = cy < ny ? cy : ny - 1;
     cz = cz < nz ? cz : nz - 1;
@@ -194,7 +230,7 @@ void NeighborList::bin_and_sort(Particles& p) {
 void NeighborList::count_and_fill(Particles& p) {
   const std::size_t n = p.size();
   const BinGrid grid{p.pos.data(), p.radius.data(), cell_of_.data(), cell_start_.data(), cell_end_.data(),
-                     dims_[0],     dims_[1],        dims_[2],        skin_};
+                     dims_[0],     dims_[1],        dims_[2],        skin_,              box_};
   counts_.resize(n + 1);
   int* counts = counts_.data();
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {

@@ -11,13 +11,16 @@
 #include "dem/contact_law.hpp"
 #include "dem/dem_state.hpp"
 #include "dem/particles.hpp"
+#include "dem/periodic_box.hpp"
 #include "dem/wall_contacts.hpp"
 
 namespace winnow {
 
 class NeighborList {
  public:
-  explicit NeighborList(double skin) : skin_(skin) {}
+  // Throws std::invalid_argument if a periodic axis is shorter than three
+  // bins (the 27-bin search would then meet the same image twice).
+  NeighborList(double skin, const PeriodicBox& box) : skin_(skin), box_(box) {}
 
   // True before the first build and once the largest displacement since the
   // last build exceeds skin/2.
@@ -67,9 +70,11 @@ class NeighborList {
 
  private:
   double skin_;
+  PeriodicBox box_;
   bool built_ = false;
   long rebuilds_ = 0;
   double bin_size_ = 0.0;
+  Vec3 bin_width_;
   Vec3 grid_origin_;
   int dims_[3] = {0, 0, 0};
   DeviceArray<Vec3> pos_at_build_;

@@ -239,6 +239,25 @@ void read_neighbor(TableReader& top, DemCase& c, double largest_diameter) {
   r.finish();
 }
 
+void read_domain(TableReader& top, DemCase& c) {
+  const toml::table* t = top.table("domain");
+  if (!t) return;
+  TableReader r(*t, c.file, "[domain]");
+  PeriodicBox& box = c.settings.periodic;
+  for (const std::string& axis : r.string_list("periodic")) {
+    if (axis != "x" && axis != "y" && axis != "z")
+      r.fail("periodic", fmt::format("unknown axis \"{}\"; list any of \"x\", \"y\", \"z\"", axis));
+    box.periodic[axis[0] - 'x'] = true;
+  }
+  box.lo = r.vec3("min");
+  box.hi = r.vec3("max");
+  const double lo[3] = {box.lo.x, box.lo.y, box.lo.z}, hi[3] = {box.hi.x, box.hi.y, box.hi.z};
+  for (int d = 0; d < 3; ++d)
+    if (box.periodic[d] && !(hi[d] > lo[d]))
+      r.fail("max", fmt::format("must exceed min along the periodic {} axis", "xyz"[d]));
+  r.finish();
+}
+
 void read_output(TableReader& top, DemCase& c) {
   const std::filesystem::path case_dir = std::filesystem::path(c.file).parent_path();
   c.output.directory = (case_dir / "results").string();
@@ -281,6 +300,7 @@ DemCase read_dem_case(const std::string& path) {
   double largest = 0.0;
   for (double r : c.particles.radius) largest = std::fmax(largest, 2.0 * r);
   read_neighbor(top, c, largest);
+  read_domain(top, c);
   read_output(top, c);
   top.finish();
 
