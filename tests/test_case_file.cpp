@@ -166,14 +166,14 @@ TEST(CaseFile, ReadsCylinderWalls) {
 
 TEST(CaseFile, ReadsPeriodicDomain) {
   std::string text = valid_case;
-  text += "[domain]\nperiodic = [\"x\", \"z\"]\nmin = [0.0, 0.0, 0.0]\nmax = [0.1, 0.1, 0.1]\n";
+  text += "[domain]\nperiodic = [\"x\", \"z\"]\nmin = [0.0, 0.0, 0.0]\nmax = [0.1, 0.1, 0.2]\n";
   const DemCase c = read_dem_case(write_case(text));
   EXPECT_TRUE(c.settings.periodic.periodic[0]);
   EXPECT_FALSE(c.settings.periodic.periodic[1]);
   EXPECT_TRUE(c.settings.periodic.periodic[2]);
-  EXPECT_DOUBLE_EQ(c.settings.periodic.hi.z, 0.1);
+  EXPECT_DOUBLE_EQ(c.settings.periodic.hi.z, 0.2);
   std::string err = error_of(replace(text, "[\"x\", \"z\"]", "[\"x\", \"w\"]"));
   EXPECT_NE(err.find("unknown axis \"w\""), std::string::npos) << err;
-  err = error_of(replace(text, "max = [0.1, 0.1, 0.1]", "max = [0.1, 0.1, -0.1]"));
+  err = error_of(replace(text, "max = [0.1, 0.1, 0.2]", "max = [0.1, 0.1, -0.1]"));
   EXPECT_NE(err.find("periodic z axis"), std::string::npos) << err;
 }
