@@ -6,7 +6,8 @@ set(WINNOW_KERNEL_FILES
   dem/contact_forces.cpp
   dem/integrator.cpp
   dem/diagnostics.cpp
-  dem/wall_contacts.cpp)
+  dem/wall_contacts.cpp
+  dem/outlet_removal.cpp)
 winnow_kernel_sources(${WINNOW_KERNEL_FILES})
 
 add_library(winnow_dem STATIC
@@ -32,7 +33,8 @@ add_library(winnow_io STATIC
   io/vtk_writer.cpp
   io/progress.cpp
   io/dem_run.cpp
-  io/checkpoint.cpp)
+  io/checkpoint.cpp
+  io/outlet_log.cpp)
 target_include_directories(winnow_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_io PUBLIC winnow_dem tomlplusplus::tomlplusplus fmt::fmt)
 winnow_target_defaults(winnow_io)

@@ -1,6 +1,8 @@
 #pragma once
 // Builders for DEM verification tests: materials, walls and small scenes.
 #include <cmath>
+#include <map>
+#include <utility>
 #include <vector>
 
 #include "dem/dem_system.hpp"
@@ -92,6 +94,29 @@ inline HertzImpact hertz_impact(double m_eff, double r_eff, double e_star, doubl
   h.max_force = 4.0 / 3.0 * e_star * std::sqrt(r_eff) * std::pow(h.max_overlap, 1.5);
   h.duration = 2.87 * std::pow(m_eff * m_eff / (r_eff * e_star * e_star * v), 0.2);
   return h;
+}
+
+// Contact history of every touching pair, keyed by the pair's particle ids
+// and oriented as seen from the smaller id.
+inline std::map<std::pair<std::int64_t, std::int64_t>, ContactHistory> history_by_ids(DemSystem& sys) {
+  const HostParticles p = sys.particles().download();  // list order
+  const std::vector<int> rows = sys.neighbors().row_start.to_host();
+  const std::vector<int> partner = sys.neighbors().partner.to_host();
+  const std::vector<Vec3> shear = sys.neighbors().shear.to_host();
+  const std::vector<Vec3> rolling = sys.neighbors().rolling_spring.to_host();
+  std::map<std::pair<std::int64_t, std::int64_t>, ContactHistory> out;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int k = rows[i]; k < rows[i + 1]; ++k) {
+      const std::int64_t a = p.id[i], b = p.id[std::size_t(partner[std::size_t(k)])];
+      ContactHistory h{shear[std::size_t(k)], rolling[std::size_t(k)]};
+      if (norm2(h.shear) == 0.0) continue;
+      if (a > b) {  // as seen from the particle with the smaller id
+        h.shear = -h.shear;
+        h.rolling_torque = -h.rolling_torque;
+      }
+      out[{std::min(a, b), std::max(a, b)}] = h;
+    }
+  return out;
 }
 
 }  // namespace winnow::test

@@ -131,28 +131,6 @@ double max_position_difference(const HostParticles& a, const HostParticles& b) {
 
 namespace {
 
-// Contact history of every touching pair, keyed by the pair's particle ids
-// and oriented as seen from the smaller id.
-std::map<std::pair<std::int64_t, std::int64_t>, ContactHistory> history_by_ids(DemSystem& sys) {
-  const HostParticles p = sys.particles().download();  // list order
-  const std::vector<int> rows = sys.neighbors().row_start.to_host();
-  const std::vector<int> partner = sys.neighbors().partner.to_host();
-  const std::vector<Vec3> shear = sys.neighbors().shear.to_host();
-  const std::vector<Vec3> rolling = sys.neighbors().rolling_spring.to_host();
-  std::map<std::pair<std::int64_t, std::int64_t>, ContactHistory> out;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    for (int k = rows[i]; k < rows[i + 1]; ++k) {
-      const std::int64_t a = p.id[i], b = p.id[std::size_t(partner[std::size_t(k)])];
-      ContactHistory h{shear[std::size_t(k)], rolling[std::size_t(k)]};
-      if (norm2(h.shear) == 0.0) continue;
-      if (a > b) {  // as seen from the particle with the smaller id
-        h.shear = -h.shear;
-        h.rolling_torque = -h.rolling_torque;
-      }
-      out[{std::min(a, b), std::max(a, b)}] = h;
-    }
-  return out;
-}
 
 }  // namespace
 

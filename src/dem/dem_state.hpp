@@ -33,6 +33,8 @@ struct DemState {
   HostParticles particles;  // current order
   NeighborListState list;
   WallContactsState walls;
+  std::vector<long> outlet_count;
+  std::vector<double> outlet_mass;
 };
 
 }  // namespace winnow

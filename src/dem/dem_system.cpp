@@ -1,9 +1,11 @@
 #include "dem/dem_system.hpp"
 
 #include <fmt/format.h>
+#include <set>
 #include <stdexcept>
 
 #include "dem/integrator.hpp"
+#include "dem/outlet_removal.hpp"
 
 namespace winnow {
 
@@ -13,6 +15,10 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
       list_(settings.skin, settings.periodic) {
   if (settings_.time_step <= 0.0) throw std::invalid_argument("DEM time step must be > 0");
   if (settings_.skin <= 0.0) throw std::invalid_argument("neighbour skin must be > 0");
+  if (settings_.outlets.size() > 254) throw std::invalid_argument("at most 254 outlets are supported");
+  outlets_device_.assign(settings_.outlets);
+  outlet_totals_.count.assign(settings_.outlets.size(), 0);
+  outlet_totals_.mass.assign(settings_.outlets.size(), 0.0);
   pair_table_.assign(pair_table(materials_, overrides));
   walls_device_.assign(walls_);
   HostParticles wrapped = particles;
@@ -38,6 +44,7 @@ void DemSystem::compute_forces(double dt_history, double half_kick) {
 void DemSystem::step() {
   const double dt = settings_.time_step;
   kick_and_drift(particles_, dt, settings_.periodic);
+  if (!settings_.outlets.empty()) remove_outlet_particles();
   if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
   compute_forces(dt, 0.5 * dt);  // ends with the second half kick
   time_ += dt;
@@ -48,6 +55,42 @@ void DemSystem::run(long steps) {
   for (long s = 0; s < steps; ++s) step();
 }
 
+void DemSystem::remove_outlet_particles() {
+  const std::size_t n = particles_.size();
+  if (n == 0) return;
+  flag_outlet_particles(particles_, outlets_device_, flags_);
+  const std::size_t taken = count_flagged(flags_);
+  if (taken == 0) return;
+  // Rare: tally on the host, in index order, then drop them in a rebuild.
+  const std::vector<std::uint8_t> flags = flags_.to_host();
+  const std::vector<double> mass = particles_.mass.to_host();
+  for (std::size_t i = 0; i < n; ++i)
+    if (flags[i]) {
+      ++outlet_totals_.count[flags[i] - 1u];
+      outlet_totals_.mass[flags[i] - 1u] += mass[i];
+    }
+  remove_flagged(taken);
+}
+
+void DemSystem::remove_flagged(std::size_t count) {
+  list_.rebuild(particles_, wall_contacts_, flags_.data(), count);
+}
+
+void DemSystem::remove_particles(const std::vector<std::int64_t>& ids) {
+  const std::vector<std::int64_t> current = particles_.id.to_host();
+  const std::set<std::int64_t> doomed(ids.begin(), ids.end());
+  std::vector<std::uint8_t> flags(current.size(), 0);
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < current.size(); ++i)
+    if (doomed.count(current[i])) {
+      flags[i] = 1;
+      ++count;
+    }
+  if (count == 0) return;
+  flags_.assign(flags);
+  remove_flagged(count);
+}
+
 DemState DemSystem::save() const {
   DemState s;
   s.time = time_;
@@ -56,6 +99,8 @@ DemState DemSystem::save() const {
   s.particles = particles_.download();
   s.list = list_.save();
   s.walls = wall_contacts_.save();
+  s.outlet_count = outlet_totals_.count;
+  s.outlet_mass = outlet_totals_.mass;
   return s;
 }
 
@@ -70,7 +115,12 @@ void DemSystem::restore(const DemState& s) {
     if (m < 0 || m >= int(materials_.size()))
       throw std::invalid_argument(fmt::format("the checkpoint uses material index {} but the case defines {} materials",
                                               m, materials_.size()));
+  if (s.outlet_count.size() != settings_.outlets.size() || s.outlet_mass.size() != settings_.outlets.size())
+    throw std::invalid_argument(fmt::format("the checkpoint has {} outlets, the case {}", s.outlet_count.size(),
+                                            settings_.outlets.size()));
   const std::size_t n = s.particles.size();
+  outlet_totals_.count = s.outlet_count;
+  outlet_totals_.mass = s.outlet_mass;
   particles_.upload(s.particles);
   list_.restore(s.list, n);
   wall_contacts_.restore(s.walls, n);

@@ -7,6 +7,7 @@
 #include "dem/diagnostics.hpp"
 #include "dem/material.hpp"
 #include "dem/neighbor_list.hpp"
+#include "dem/outlets.hpp"
 #include "dem/particles.hpp"
 #include "dem/periodic_box.hpp"
 #include "dem/walls.hpp"
@@ -19,6 +20,7 @@ struct DemSettings {
   double skin = 0.0;       // m, neighbour-list skin, > 0
   ContactSettings contact;
   PeriodicBox periodic;    // none by default
+  std::vector<Outlet> outlets;  // at most 254
 };
 
 class DemSystem {
@@ -32,6 +34,9 @@ class DemSystem {
   // Re-sorts the particles and rebuilds the neighbour list now (it is
   // otherwise rebuilt only when some particle has moved half the skin).
   void rebuild_neighbor_list();
+  // Takes the particles with these ids out of the simulation (unknown ids
+  // are ignored); the others keep their contacts.
+  void remove_particles(const std::vector<std::int64_t>& ids);
 
   double time() const { return time_; }
   long step_count() const { return steps_; }
@@ -41,6 +46,7 @@ class DemSystem {
   const std::vector<Wall>& walls() const { return walls_; }
   Particles& particles() { return particles_; }
   const NeighborList& neighbors() const { return list_; }
+  const OutletTotals& outlet_totals() const { return outlet_totals_; }
   Diagnostics diagnostics();
   // The whole evolving state (checkpoints), and continuing from such a
   // state: the run then proceeds bit for bit as the one that saved it.
@@ -53,6 +59,9 @@ class DemSystem {
 
  private:
   ForceContext context(double dt, double half_kick);
+  void remove_outlet_particles();
+  // Drops the particles flagged non-zero in flags_ (`count` of them).
+  void remove_flagged(std::size_t count);
   void compute_forces(double dt_history, double half_kick);
 
   DemSettings settings_;
@@ -60,6 +69,9 @@ class DemSystem {
   std::vector<Wall> walls_;
   DeviceArray<PairProperties> pair_table_;
   DeviceArray<Wall> walls_device_;
+  DeviceArray<Outlet> outlets_device_;
+  DeviceArray<std::uint8_t> flags_;  // outlets: 0 stays, k + 1 taken by outlet k
+  OutletTotals outlet_totals_;
   WallContacts wall_contacts_;
   Particles particles_;
   NeighborList list_;

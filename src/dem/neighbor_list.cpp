@@ -132,7 +132,7 @@ bool NeighborList::needs_rebuild(const Particles& p) const {
   return max2 > 0.25 * skin_ * skin_;
 }
 
-void NeighborList::bin_and_sort(Particles& p) {
+void NeighborList::bin_and_sort(Particles& p, const std::uint8_t* remove, std::size_t n_keep) {
   const std::size_t n = p.size();
   const double inf = INFINITY;
   const Bounds b = transform_reduce_index(n, ParticleBounds{p.pos.data(), p.radius.data()},
@@ -200,15 +200,17 @@ void NeighborList::bin_and_sort(Particles& p) {
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {
     int cx, cy, cz;
     bin_of(pos[i], cx, cy, cz);
-    keys[i] = morton_key(unsigned(cx), unsigned(cy), unsigned(cz), bx, by, bz);
+    // Particles to remove sort behind all others (Morton codes use <= 31 bits).
+    keys[i] = remove && remove[i] ? 0xFFFFFFFFu : morton_key(unsigned(cx), unsigned(cy), unsigned(cz), bx, by, bz);
     order[i] = int(i);
   });
   stable_sort_by_key(keys, order, n);
   p.permute(order_);
+  p.truncate(n_keep);
 
   // Each bin's particles are now contiguous; record where, by row-major bin.
   const std::size_t ncells = std::size_t(nx) * ny * nz;
-  cell_of_.resize(n);
+  cell_of_.resize(n_keep);
   cell_start_.resize(ncells);
   cell_end_.resize(ncells);
   cell_start_.fill_zero();
@@ -217,13 +219,13 @@ void NeighborList::bin_and_sort(Particles& p) {
   int* start = cell_start_.data();
   int* end = cell_end_.data();
   const Vec3* sorted = p.pos.data();
-  parallel_for(n, [=] WINNOW_HD(std::size_t k) {
+  parallel_for(n_keep, [=] WINNOW_HD(std::size_t k) {
     int cx, cy, cz;
     bin_of(sorted[k], cx, cy, cz);
     const std::uint32_t c = (unsigned(cz) * unsigned(ny) + unsigned(cy)) * unsigned(nx) + unsigned(cx);
     cell_of[k] = c;
     if (k == 0 || keys[k] != keys[k - 1]) start[c] = int(k);
-    if (k + 1 == n || keys[k] != keys[k + 1]) end[c] = int(k + 1);
+    if (k + 1 == n_keep || keys[k] != keys[k + 1]) end[c] = int(k + 1);
   });
 }
 
@@ -317,8 +319,9 @@ void NeighborList::build_reverse(std::size_t n) {
                       thrust::counting_iterator<int>(int(n + 1)), reverse_start.data());
 }
 
-void NeighborList::rebuild(Particles& p, WallContacts& walls) {
+void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t* remove, std::size_t removed) {
   const std::size_t n = p.size();
+  if (removed > n) throw std::invalid_argument("asked to remove more particles than there are");
   if (n > std::size_t(2147483647)) throw std::runtime_error("more than 2^31 particles are not supported");
   DeviceArray<int> old_row_start;
   DeviceArray<std::int64_t> old_partner_id;
@@ -329,7 +332,10 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls) {
     old_shear.swap(shear);
     old_rolling.swap(rolling_spring);
   }
-  if (n == 0) {
+  const std::size_t n_keep = n - removed;
+  if (n_keep == 0) {
+    p.truncate(0);
+    walls.reset(0, walls.n_walls());
     row_start.resize(1);
     row_start.fill_zero();
     reverse_start = row_start;
@@ -340,11 +346,11 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls) {
     reverse_pair.resize(0);
     reverse_slot.resize(0);
   } else {
-    bin_and_sort(p);
-    walls.permute(order_);
+    bin_and_sort(p, remove, n_keep);
+    walls.permute(order_, n_keep);
     count_and_fill(p);
     carry_history(old_row_start, old_partner_id, old_shear, old_rolling, p);
-    build_reverse(n);
+    build_reverse(n_keep);
   }
   const std::size_t m = partner.size();
   force_on_j.resize(m);

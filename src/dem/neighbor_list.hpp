@@ -27,8 +27,10 @@ class NeighborList {
   bool needs_rebuild(const Particles& p) const;
 
   // Sorts the particles by bin (permuting them and their wall contacts),
-  // builds the list and carries the pair history over.
-  void rebuild(Particles& p, WallContacts& walls);
+  // builds the list and carries the pair history over. Particles flagged in
+  // `remove` (kernel memory, one byte per particle; `removed` of them) are
+  // dropped on the way.
+  void rebuild(Particles& p, WallContacts& walls, const std::uint8_t* remove = nullptr, std::size_t removed = 0);
 
   // Copies the list as built (for checkpoints) and puts such a copy back.
   NeighborListState save() const;
@@ -62,7 +64,7 @@ class NeighborList {
 
   // Building blocks of rebuild(); public only because CUDA's extended
   // lambdas may not live in private member functions.
-  void bin_and_sort(Particles& p);
+  void bin_and_sort(Particles& p, const std::uint8_t* remove, std::size_t n_keep);
   void count_and_fill(Particles& p);
   void carry_history(const DeviceArray<int>& old_row_start, const DeviceArray<std::int64_t>& old_partner_id,
                      const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling, const Particles& p);

@@ -63,6 +63,14 @@ ParticleView Particles::view() {
           ext_torque.data(), radius.data(),    mass.data(),   material.data(), id.data(),     pos.size()};
 }
 
+void Particles::truncate(std::size_t n) {
+  for (DeviceArray<Vec3>* a : {&pos, &vel, &omega, &force, &torque, &ext_force, &ext_torque}) a->resize(n);
+  radius.resize(n);
+  mass.resize(n);
+  material.resize(n);
+  id.resize(n);
+}
+
 void Particles::permute(const DeviceArray<int>& order) {
   const int* o = order.data();
   DeviceArray<Vec3> v3;

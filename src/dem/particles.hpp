@@ -48,6 +48,8 @@ class Particles {
 
   // Reorders every per-particle array: new[k] = old[order[k]].
   void permute(const DeviceArray<int>& order);
+  // Keeps the first n particles.
+  void truncate(std::size_t n);
 
   DeviceArray<Vec3> pos, vel, omega, force, torque, ext_force, ext_torque;
   DeviceArray<double> radius, mass;

@@ -25,17 +25,19 @@ void WallContacts::restore(const WallContactsState& s, std::size_t n_particles) 
   active.assign(s.active);
 }
 
-void WallContacts::permute(const DeviceArray<int>& order) {
+void WallContacts::permute(const DeviceArray<int>& order, std::size_t n_keep) {
   permute_in_place(active, order.data());
-  if (n_walls_ == 0 || n_ == 0) return;
-  DeviceArray<ContactHistory> sorted(history.size());
+  active.resize(n_keep);
+  const std::size_t n_old = n_;
+  n_ = n_keep;
+  if (n_walls_ == 0) return;
+  DeviceArray<ContactHistory> sorted(std::size_t(n_walls_) * n_keep);
   const ContactHistory* src = history.data();
   ContactHistory* dst = sorted.data();
   const int* o = order.data();
-  const std::size_t n = n_;
-  parallel_for(std::size_t(n_walls_) * n, [=] WINNOW_HD(std::size_t k) {
-    const std::size_t w = k / n, i = k % n;
-    dst[k] = src[w * n + std::size_t(o[i])];
+  parallel_for(std::size_t(n_walls_) * n_keep, [=] WINNOW_HD(std::size_t k) {
+    const std::size_t w = k / n_keep, i = k % n_keep;
+    dst[k] = src[w * n_old + std::size_t(o[i])];
   });
   history.swap(sorted);
 }

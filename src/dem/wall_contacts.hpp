@@ -19,8 +19,9 @@ struct WallContactsView {
 class WallContacts {
  public:
   void reset(std::size_t n_particles, int n_walls);
-  // Follows a re-sort of the particles: new[k] = old[order[k]].
-  void permute(const DeviceArray<int>& order);
+  // Follows a re-sort of the particles, new[k] = old[order[k]], keeping the
+  // first n_keep of them.
+  void permute(const DeviceArray<int>& order, std::size_t n_keep);
   WallContactsView view() { return {history.data(), active.data(), n_walls_}; }
   WallContactsState save() const { return {n_walls_, history.to_host(), active.to_host()}; }
   // Throws std::invalid_argument if the state does not fit n_particles.

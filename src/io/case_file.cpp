@@ -140,6 +140,35 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
   }
 }
 
+void read_outlets(TableReader& top, DemCase& c) {
+  const toml::array* list = top.table_array("outlet");
+  if (!list) return;
+  for (std::size_t k = 0; k < list->size(); ++k) {
+    TableReader r(*list->get(k)->as_table(), c.file, fmt::format("[[outlet]] #{}", k + 1));
+    const std::string name = r.string("name");
+    for (const std::string& other : c.outlet_names)
+      if (other == name) r.fail("name", fmt::format("outlet \"{}\" is defined twice", name));
+    if (name.empty() || name.find_first_of(", \"\n") != std::string::npos)
+      r.fail("name", "must be non-empty without commas, quotes or spaces (it names CSV columns)");
+    Outlet o;
+    const std::string type = r.choice("type", {"box", "plane"}, std::nullopt);
+    if (type == "box") {
+      o.kind = OutletKind::box;
+      o.lo = r.vec3("min");
+      o.hi = r.vec3("max");
+      if (!(o.hi.x > o.lo.x && o.hi.y > o.lo.y && o.hi.z > o.lo.z)) r.fail("max", "must exceed min in every axis");
+    } else {
+      o.kind = OutletKind::plane;
+      o.point = r.vec3("point");
+      o.normal = unit(r, "normal");
+    }
+    r.finish();
+    c.outlet_names.push_back(name);
+    c.settings.outlets.push_back(o);
+  }
+  if (c.settings.outlets.size() > 254) top.fail_here("at most 254 [[outlet]] tables are supported");
+}
+
 double read_radius(TableReader& r) {
   if (r.has("radius") == r.has("diameter")) r.fail_here("give exactly one of 'radius' or 'diameter'");
   if (r.has("radius")) return r.number("radius", std::nullopt, positive());
@@ -269,6 +298,7 @@ void read_output(TableReader& top, DemCase& c) {
   c.output.interval = r.number("interval", 0.0, non_negative());
   c.output.progress_interval = r.number("progress_interval", 2.0, positive());
   c.output.checkpoint_interval = r.number("checkpoint_interval", 0.0, non_negative());
+  c.output.outlet_interval = r.number("outlet_interval", 0.0, non_negative());
   r.finish();
 }
 
@@ -294,6 +324,7 @@ DemCase read_dem_case(const std::string& path) {
   read_pairs(top, c, index);
   read_contact(top, c);
   read_walls(top, c, index);
+  read_outlets(top, c);
   read_particle_lists(top, c, index);
   read_lattices(top, c, index);
   if (c.particles.size() == 0) top.fail_here("no particles: add a [[particles]] or [[lattice]] table");

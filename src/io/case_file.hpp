@@ -15,6 +15,7 @@ struct OutputSettings {
   double interval = 0.0;            // simulated seconds between VTK frames; 0 = first and last only
   double progress_interval = 2.0;   // wall-clock seconds between progress lines
   double checkpoint_interval = 0.0; // simulated seconds between checkpoints; 0 = at the end only
+  double outlet_interval = 0.0;     // simulated seconds between outlets.csv rows; 0 = the frame interval
 };
 
 struct DemCase {
@@ -23,6 +24,7 @@ struct DemCase {
   std::vector<Material> materials;
   std::vector<PairOverride> overrides;
   std::vector<Wall> walls;
+  std::vector<std::string> outlet_names;  // settings.outlets holds the geometry
   HostParticles particles;
   DemSettings settings;  // time step already chosen and checked
   double end_time = 0.0;

@@ -183,6 +183,8 @@ void write_checkpoint(const std::string& path, const DemState& s) {
   w.section("nl.touching", l.touching);
   w.section("w.history", s.walls.history);
   w.section("w.active", s.walls.active);
+  w.section("out.count", std::vector<std::int64_t>(s.outlet_count.begin(), s.outlet_count.end()));
+  w.section("out.mass", s.outlet_mass);
   write_durably(path, w.finish());
 }
 
@@ -235,6 +237,9 @@ DemState read_checkpoint(const std::string& path) {
   l.touching = r.get<std::uint8_t>("nl.touching");
   s.walls.history = r.get<ContactHistory>("w.history");
   s.walls.active = r.get<std::uint64_t>("w.active");
+  const std::vector<std::int64_t> taken = r.get<std::int64_t>("out.count");
+  s.outlet_count.assign(taken.begin(), taken.end());
+  s.outlet_mass = r.get<double>("out.mass");
   // Indices must stay inside the arrays they index.
   const std::size_t m = l.partner.size();
   for (int j : l.partner)

@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <fmt/format.h>
 #include <stdexcept>
 
 #include "core/device_memory.hpp"
 #include "io/checkpoint.hpp"
+#include "io/outlet_log.hpp"
 #include "io/progress.hpp"
 #include "io/vtk_writer.hpp"
 
@@ -119,6 +121,12 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
   Progress progress(end_time, c.output.progress_interval, log);
   double next_frame = next_multiple(c.output.interval, sys.time(), dt);
   double next_checkpoint = next_multiple(c.output.checkpoint_interval, sys.time(), dt);
+  const double outlet_interval = c.output.outlet_interval > 0.0 ? c.output.outlet_interval : c.output.interval;
+  double next_outlet_row = next_multiple(outlet_interval, sys.time(), dt);
+  std::unique_ptr<OutletLog> outlet_log;
+  if (!c.outlet_names.empty())
+    outlet_log = std::make_unique<OutletLog>((std::filesystem::path(dir) / "outlets.csv").string(), c.outlet_names,
+                                             sys.outlet_totals(), sys.time());
   Diagnostics d;
   for (long s = sys.step_count() + 1; s <= total; ++s) {
     sys.step();
@@ -126,6 +134,10 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
     if (c.output.interval > 0.0 && sys.time() >= next_frame - 0.5 * dt && !last) {
       frames.write(sys);
       next_frame = next_multiple(c.output.interval, sys.time(), dt);
+    }
+    if (outlet_log && sys.time() >= next_outlet_row - 0.5 * dt && !last) {
+      outlet_log->row(sys.time(), sys.outlet_totals());
+      next_outlet_row = next_multiple(outlet_interval, sys.time(), dt);
     }
     if (c.output.checkpoint_interval > 0.0 && sys.time() >= next_checkpoint - 0.5 * dt && !last) {
       write_checkpoint(checkpoint, sys.save());
@@ -138,6 +150,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
     }
   }
   frames.write(sys);
+  if (outlet_log) outlet_log->row(sys.time(), sys.outlet_totals());
   write_checkpoint(checkpoint, sys.save());
   d = sys.diagnostics();
   check_finite(d, sys, c.rayleigh_time);

@@ -1,0 +1,39 @@
+#include "io/outlet_log.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fmt/format.h>
+#include <stdexcept>
+
+namespace winnow {
+
+OutletLog::OutletLog(const std::string& path, const std::vector<std::string>& names, const OutletTotals& start,
+                     double time)
+    : last_(start) {
+  const bool append = time > 0.0 && std::filesystem::exists(path);
+  file_ = std::fopen(path.c_str(), append ? "a" : "w");
+  if (!file_) throw std::runtime_error(fmt::format("cannot write {}: {}", path, std::strerror(errno)));
+  if (append) return;
+  std::string header = "time_s";
+  for (const std::string& n : names)
+    header += fmt::format(",{0}_count,{0}_mass_kg,{0}_total_count,{0}_total_mass_kg", n);
+  std::fprintf(file_, "%s\n", header.c_str());
+  std::fflush(file_);
+}
+
+OutletLog::~OutletLog() {
+  if (file_) std::fclose(file_);
+}
+
+void OutletLog::row(double time, const OutletTotals& totals) {
+  std::string line = fmt::format("{:.9g}", time);
+  for (std::size_t k = 0; k < totals.count.size(); ++k)
+    line += fmt::format(",{},{:.9g},{},{:.9g}", totals.count[k] - last_.count[k], totals.mass[k] - last_.mass[k],
+                        totals.count[k], totals.mass[k]);
+  std::fprintf(file_, "%s\n", line.c_str());
+  std::fflush(file_);
+  last_ = totals;
+}
+
+}  // namespace winnow
