@@ -1,10 +1,10 @@
 #pragma once
 // Neighbour search on uniform bins (side = largest diameter + skin).
 // Particles are binned by a radix sort of their bin's Z-order (Morton)
-// index, which also keeps spatial neighbours close in memory. The half list (j > i in sorted order)
-// holds every pair within r_i + r_j + skin and is rebuilt only when some
-// particle has moved more than half the skin since the last build. Contact
-// history moves to the new list by partner id.
+// index, which also keeps spatial neighbours close in memory. The half list
+// (j > i in sorted order) holds every pair within r_i + r_j + skin and is
+// rebuilt only when some particle has moved more than half the skin since
+// the last build. Contact history moves to the new list by partner id.
 #include <cstdint>
 
 #include "core/device_array.hpp"
@@ -18,8 +18,8 @@ namespace winnow {
 
 class NeighborList {
  public:
-  // Throws std::invalid_argument if a periodic axis is shorter than three
-  // bins (the 27-bin search would then meet the same image twice).
+  // rebuild() throws std::invalid_argument if a periodic axis of `box` is
+  // shorter than three bins (the 27-bin search would meet an image twice).
   NeighborList(double skin, const PeriodicBox& box) : skin_(skin), box_(box) {}
 
   // True before the first build and once the largest displacement since the
@@ -59,7 +59,8 @@ class NeighborList {
   // of pair k, at the pair's reverse slot, so each particle then reads its
   // contributions from contiguous memory (its own row it sums directly).
   DeviceArray<Vec3> force_on_j, torque_on_j;
-  // 1 while the pair touches; the pair_* values of other pairs are zero.
+  // 1 while the pair touches; the force_on_j/torque_on_j slots of other
+  // pairs are zero.
   DeviceArray<std::uint8_t> touching;
 
   // Building blocks of rebuild(); public only because CUDA's extended
