@@ -13,6 +13,7 @@ winnow_kernel_sources(${WINNOW_KERNEL_FILES})
 add_library(winnow_dem STATIC
   ${WINNOW_KERNEL_FILES}
   dem/material.cpp
+  dem/insertion.cpp
   dem/time_step.cpp
   dem/dem_system.cpp)
 target_include_directories(winnow_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -52,6 +52,13 @@ class DeviceArray {
     copy_host_to_device(data_, host.data(), bytes());
   }
   void fill_zero() { device_fill_zero(data_, bytes()); }
+  // Grows by host.size() elements, keeping the current ones.
+  void append(const std::vector<T>& host) {
+    DeviceArray grown(size_ + host.size());
+    copy_device_to_device(grown.data_, data_, bytes());
+    copy_host_to_device(grown.data_ + size_, host.data(), host.size() * sizeof(T));
+    swap(grown);
+  }
   void copy_to_host(std::vector<T>& host) const {
     host.resize(size_);
     copy_device_to_host(host.data(), data_, bytes());

@@ -4,6 +4,7 @@
 // the particles in their current (sorted) order and the neighbour list as
 // built, not just the physical state.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "dem/contact_law.hpp"
@@ -35,6 +36,8 @@ struct DemState {
   WallContactsState walls;
   std::vector<long> outlet_count;
   std::vector<double> outlet_mass;
+  std::int64_t next_id = 0;
+  std::vector<std::string> insertion_states;  // Inserter::state() of each
 };
 
 }  // namespace winnow

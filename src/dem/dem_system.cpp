@@ -1,6 +1,7 @@
 #include "dem/dem_system.hpp"
 
 #include <fmt/format.h>
+#include <algorithm>
 #include <set>
 #include <stdexcept>
 
@@ -24,8 +25,11 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
   HostParticles wrapped = particles;
   for (Vec3& x : wrapped.pos) x = settings_.periodic.wrap(x);
   particles_.upload(wrapped);
+  for (std::int64_t id : particles.id) next_id_ = std::max(next_id_, id + 1);
+  for (const InsertionSpec& spec : settings_.insertions) inserters_.emplace_back(spec);
   wall_contacts_.reset(particles.size(), int(walls_.size()));
   list_.rebuild(particles_, wall_contacts_);
+  insert_due_particles();    // fills due at t = 0
   compute_forces(0.0, 0.0);  // F(t = 0) without advancing any spring
 }
 
@@ -43,6 +47,7 @@ void DemSystem::compute_forces(double dt_history, double half_kick) {
 
 void DemSystem::step() {
   const double dt = settings_.time_step;
+  if (!inserters_.empty()) insert_due_particles();
   kick_and_drift(particles_, dt, settings_.periodic);
   if (!settings_.outlets.empty()) remove_outlet_particles();
   if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
@@ -70,6 +75,26 @@ void DemSystem::remove_outlet_particles() {
       outlet_totals_.mass[flags[i] - 1u] += mass[i];
     }
   remove_flagged(taken);
+}
+
+bool DemSystem::insert_due_particles() {
+  bool any_due = false;
+  for (const Inserter& ins : inserters_) any_due = any_due || ins.due(time_);
+  if (!any_due) return false;
+  HostParticles current = particles_.download();
+  HostParticles added;
+  for (Inserter& ins : inserters_) {
+    if (!ins.due(time_)) continue;
+    const HostParticles batch = ins.insert(time_, current, next_id_);
+    next_id_ += std::int64_t(batch.size());
+    current.append(batch);  // later inserters must avoid these too
+    added.append(batch);
+  }
+  if (added.size() == 0) return false;
+  particles_.append(added);
+  wall_contacts_.grow(particles_.size());
+  list_.rebuild(particles_, wall_contacts_);
+  return true;
 }
 
 void DemSystem::remove_flagged(std::size_t count) {
@@ -101,6 +126,8 @@ DemState DemSystem::save() const {
   s.walls = wall_contacts_.save();
   s.outlet_count = outlet_totals_.count;
   s.outlet_mass = outlet_totals_.mass;
+  s.next_id = next_id_;
+  for (const Inserter& ins : inserters_) s.insertion_states.push_back(ins.state());
   return s;
 }
 
@@ -118,6 +145,11 @@ void DemSystem::restore(const DemState& s) {
   if (s.outlet_count.size() != settings_.outlets.size() || s.outlet_mass.size() != settings_.outlets.size())
     throw std::invalid_argument(fmt::format("the checkpoint has {} outlets, the case {}", s.outlet_count.size(),
                                             settings_.outlets.size()));
+  if (s.insertion_states.size() != inserters_.size())
+    throw std::invalid_argument(fmt::format("the checkpoint has {} insertions, the case {}",
+                                            s.insertion_states.size(), inserters_.size()));
+  for (std::size_t k = 0; k < inserters_.size(); ++k) inserters_[k].set_state(s.insertion_states[k]);
+  next_id_ = s.next_id;
   const std::size_t n = s.particles.size();
   outlet_totals_.count = s.outlet_count;
   outlet_totals_.mass = s.outlet_mass;

@@ -5,6 +5,7 @@
 
 #include "dem/contact_forces.hpp"
 #include "dem/diagnostics.hpp"
+#include "dem/insertion.hpp"
 #include "dem/material.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/outlets.hpp"
@@ -21,6 +22,7 @@ struct DemSettings {
   ContactSettings contact;
   PeriodicBox periodic;    // none by default
   std::vector<Outlet> outlets;  // at most 254
+  std::vector<InsertionSpec> insertions;
 };
 
 class DemSystem {
@@ -47,6 +49,7 @@ class DemSystem {
   Particles& particles() { return particles_; }
   const NeighborList& neighbors() const { return list_; }
   const OutletTotals& outlet_totals() const { return outlet_totals_; }
+  const std::vector<Inserter>& inserters() const { return inserters_; }
   Diagnostics diagnostics();
   // The whole evolving state (checkpoints), and continuing from such a
   // state: the run then proceeds bit for bit as the one that saved it.
@@ -60,6 +63,8 @@ class DemSystem {
  private:
   ForceContext context(double dt, double half_kick);
   void remove_outlet_particles();
+  // Adds the particles the inserters owe by now; true if any were added.
+  bool insert_due_particles();
   // Drops the particles flagged non-zero in flags_ (`count` of them).
   void remove_flagged(std::size_t count);
   void compute_forces(double dt_history, double half_kick);
@@ -72,6 +77,8 @@ class DemSystem {
   DeviceArray<Outlet> outlets_device_;
   DeviceArray<std::uint8_t> flags_;  // outlets: 0 stays, k + 1 taken by outlet k
   OutletTotals outlet_totals_;
+  std::vector<Inserter> inserters_;
+  std::int64_t next_id_ = 0;  // ids are never reused, also after removals
   WallContacts wall_contacts_;
   Particles particles_;
   NeighborList list_;

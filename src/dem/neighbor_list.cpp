@@ -274,7 +274,7 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
   const int* part = partner.data();
   const int* order = order_.data();  // new index -> old index
   const std::int64_t* ids = p.id.data();
-  const bool had_old = !old_row_start.empty();
+  const int old_n = old_row_start.empty() ? 0 : int(old_row_start.size()) - 1;
   const int* old_rows = old_row_start.data();
   const std::int64_t* old_pid = old_partner_id.data();
   const Vec3* old_sh = old_shear.data();
@@ -282,9 +282,9 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
   parallel_for(p.size(), [=] WINNOW_HD(std::size_t i) {
     for (int k = rows[i]; k < rows[i + 1]; ++k) {
       Vec3 s{}, r{};
-      if (had_old) {
-        const int j = part[k];
-        const int oi = order[i], oj = order[j];
+      const int j = part[k];
+      const int oi = order[i], oj = order[j];
+      if (oi < old_n && oj < old_n) {
         // The old list stored the pair in the row of whichever came first.
         const int row = oi < oj ? oi : oj;
         const std::int64_t want = oi < oj ? ids[j] : ids[i];
@@ -326,7 +326,7 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   DeviceArray<int> old_row_start;
   DeviceArray<std::int64_t> old_partner_id;
   DeviceArray<Vec3> old_shear, old_rolling;
-  if (built_ && row_start.size() == n + 1) {
+  if (built_) {  // rows indexed by the current (pre-sort) order; appended particles have none
     old_row_start.swap(row_start);
     old_partner_id.swap(partner_id);
     old_shear.swap(shear);

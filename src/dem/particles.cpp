@@ -20,6 +20,20 @@ void HostParticles::add(Vec3 x, Vec3 v, double r, double density, int material_i
   id.push_back(particle_id);
 }
 
+void HostParticles::append(const HostParticles& o) {
+  pos.insert(pos.end(), o.pos.begin(), o.pos.end());
+  vel.insert(vel.end(), o.vel.begin(), o.vel.end());
+  omega.insert(omega.end(), o.omega.begin(), o.omega.end());
+  force.insert(force.end(), o.force.begin(), o.force.end());
+  torque.insert(torque.end(), o.torque.begin(), o.torque.end());
+  ext_force.insert(ext_force.end(), o.ext_force.begin(), o.ext_force.end());
+  ext_torque.insert(ext_torque.end(), o.ext_torque.begin(), o.ext_torque.end());
+  radius.insert(radius.end(), o.radius.begin(), o.radius.end());
+  mass.insert(mass.end(), o.mass.begin(), o.mass.end());
+  material.insert(material.end(), o.material.begin(), o.material.end());
+  id.insert(id.end(), o.id.begin(), o.id.end());
+}
+
 std::vector<std::size_t> HostParticles::index_by_id() const {
   std::int64_t max_id = -1;
   for (std::int64_t i : id) max_id = i > max_id ? i : max_id;
@@ -61,6 +75,20 @@ HostParticles Particles::download() const {
 ParticleView Particles::view() {
   return {pos.data(),       vel.data(),        omega.data(),  force.data(),    torque.data(), ext_force.data(),
           ext_torque.data(), radius.data(),    mass.data(),   material.data(), id.data(),     pos.size()};
+}
+
+void Particles::append(const HostParticles& h) {
+  pos.append(h.pos);
+  vel.append(h.vel);
+  omega.append(h.omega);
+  force.append(h.force);
+  torque.append(h.torque);
+  ext_force.append(h.ext_force);
+  ext_torque.append(h.ext_torque);
+  radius.append(h.radius);
+  mass.append(h.mass);
+  material.append(h.material);
+  id.append(h.id);
 }
 
 void Particles::truncate(std::size_t n) {

@@ -35,6 +35,7 @@ struct HostParticles {
   std::size_t size() const { return pos.size(); }
   // Appends one sphere at rest-state defaults (no force, no spin).
   void add(Vec3 x, Vec3 v, double r, double density, int material_index, std::int64_t particle_id);
+  void append(const HostParticles& other);
   // Returns the index of each id (ids need not be dense).
   std::vector<std::size_t> index_by_id() const;
 };
@@ -50,6 +51,8 @@ class Particles {
   void permute(const DeviceArray<int>& order);
   // Keeps the first n particles.
   void truncate(std::size_t n);
+  // Adds particles at the end.
+  void append(const HostParticles& h);
 
   DeviceArray<Vec3> pos, vel, omega, force, torque, ext_force, ext_torque;
   DeviceArray<double> radius, mass;

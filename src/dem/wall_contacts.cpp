@@ -25,6 +25,21 @@ void WallContacts::restore(const WallContactsState& s, std::size_t n_particles) 
   active.assign(s.active);
 }
 
+void WallContacts::grow(std::size_t n_new) {
+  const std::size_t n_old = n_;
+  active.append(std::vector<std::uint64_t>(n_new - n_old, 0));
+  n_ = n_new;
+  if (n_walls_ == 0) return;
+  DeviceArray<ContactHistory> grown(std::size_t(n_walls_) * n_new);
+  const ContactHistory* src = history.data();
+  ContactHistory* dst = grown.data();
+  parallel_for(std::size_t(n_walls_) * n_new, [=] WINNOW_HD(std::size_t k) {
+    const std::size_t w = k / n_new, i = k % n_new;
+    dst[k] = i < n_old ? src[w * n_old + i] : ContactHistory{};
+  });
+  history.swap(grown);
+}
+
 void WallContacts::permute(const DeviceArray<int>& order, std::size_t n_keep) {
   permute_in_place(active, order.data());
   active.resize(n_keep);

@@ -22,6 +22,8 @@ class WallContacts {
   // Follows a re-sort of the particles, new[k] = old[order[k]], keeping the
   // first n_keep of them.
   void permute(const DeviceArray<int>& order, std::size_t n_keep);
+  // Makes room for particles appended at the end (no wall contact yet).
+  void grow(std::size_t n_particles);
   WallContactsView view() { return {history.data(), active.data(), n_walls_}; }
   WallContactsState save() const { return {n_walls_, history.to_host(), active.to_host()}; }
   // Throws std::invalid_argument if the state does not fit n_particles.

@@ -203,6 +203,43 @@ void read_particle_lists(TableReader& top, DemCase& c, const MaterialIndex& inde
   }
 }
 
+void read_insertions(TableReader& top, DemCase& c, const MaterialIndex& index) {
+  const toml::array* list = top.table_array("insertion");
+  if (!list) return;
+  for (std::size_t k = 0; k < list->size(); ++k) {
+    TableReader r(*list->get(k)->as_table(), c.file, fmt::format("[[insertion]] #{}", k + 1));
+    InsertionSpec s;
+    s.material = material_ref(r, index);
+    s.density = c.materials[std::size_t(s.material)].density;
+    s.radius = read_radius(r);
+    s.lo = r.vec3("min");
+    s.hi = r.vec3("max");
+    for (double width : {s.hi.x - s.lo.x, s.hi.y - s.lo.y, s.hi.z - s.lo.z})
+      if (!(width > 2.0 * s.radius)) r.fail("max", "the region must be wider than one sphere diameter in every axis");
+    s.velocity = r.vec3("velocity", Vec3{});
+    s.start = r.number("start", 0.0, non_negative());
+    s.end = r.number("end", 1e300, positive());
+    s.seed = std::uint64_t(r.integer("seed", long(k + 1), 0));
+    const char* modes[] = {"count", "solid_fraction", "rate", "mass_rate"};
+    int given = 0;
+    for (const char* m : modes) given += r.has(m);
+    if (given != 1) r.fail_here("give exactly one of count, solid_fraction (fill once at start), rate or mass_rate");
+    const double pi = 3.14159265358979323846;
+    const double volume = 4.0 / 3.0 * pi * s.radius * s.radius * s.radius;
+    if (r.has("count")) s.count = r.integer("count", std::nullopt, 1);
+    if (r.has("solid_fraction")) {
+      const double f = r.number("solid_fraction", std::nullopt, in_range(1e-6, 0.5));
+      const Vec3 d = s.hi - s.lo;
+      s.count = long(std::llround(f * d.x * d.y * d.z / volume));
+      if (s.count < 1) r.fail("solid_fraction", "gives less than one sphere in this region");
+    }
+    if (r.has("rate")) s.rate = r.number("rate", std::nullopt, positive());
+    if (r.has("mass_rate")) s.rate = r.number("mass_rate", std::nullopt, positive()) / (s.density * volume);
+    r.finish();
+    c.settings.insertions.push_back(s);
+  }
+}
+
 void read_lattices(TableReader& top, DemCase& c, const MaterialIndex& index) {
   const toml::array* list = top.table_array("lattice");
   if (!list) return;
@@ -327,15 +364,20 @@ DemCase read_dem_case(const std::string& path) {
   read_outlets(top, c);
   read_particle_lists(top, c, index);
   read_lattices(top, c, index);
-  if (c.particles.size() == 0) top.fail_here("no particles: add a [[particles]] or [[lattice]] table");
+  read_insertions(top, c, index);
+  if (c.particles.size() == 0 && c.settings.insertions.empty())
+    top.fail_here("no particles: add a [[particles]], [[lattice]] or [[insertion]] table");
   double largest = 0.0;
   for (double r : c.particles.radius) largest = std::fmax(largest, 2.0 * r);
+  for (const InsertionSpec& s : c.settings.insertions) largest = std::fmax(largest, 2.0 * s.radius);
   read_neighbor(top, c, largest);
   read_domain(top, c);
   read_output(top, c);
   top.finish();
 
   c.rayleigh_time = smallest_rayleigh_time(c.particles, c.materials);
+  for (const InsertionSpec& s : c.settings.insertions)
+    c.rayleigh_time = std::fmin(c.rayleigh_time, rayleigh_time(c.materials[std::size_t(s.material)], s.radius));
   try {
     c.settings.time_step = choose_time_step(user_dt, fraction, c.rayleigh_time);
   } catch (const std::invalid_argument& e) {

@@ -155,7 +155,7 @@ std::uint64_t fnv1a64(const unsigned char* data, std::size_t n) {
 void write_checkpoint(const std::string& path, const DemState& s) {
   Writer w;
   w.section("meta.f64", std::vector<double>{s.time, s.time_step});
-  w.section("meta.i64", std::vector<std::int64_t>{s.steps, s.list.rebuilds, s.walls.n_walls});
+  w.section("meta.i64", std::vector<std::int64_t>{s.steps, s.list.rebuilds, s.walls.n_walls, s.next_id});
   const HostParticles& p = s.particles;
   w.section("p.pos", p.pos);
   w.section("p.vel", p.vel);
@@ -185,6 +185,9 @@ void write_checkpoint(const std::string& path, const DemState& s) {
   w.section("w.active", s.walls.active);
   w.section("out.count", std::vector<std::int64_t>(s.outlet_count.begin(), s.outlet_count.end()));
   w.section("out.mass", s.outlet_mass);
+  std::string joined;
+  for (const std::string& ins : s.insertion_states) joined += ins + '\n';
+  w.section("ins.state", std::vector<char>(joined.begin(), joined.end()));
   write_durably(path, w.finish());
 }
 
@@ -200,12 +203,13 @@ DemState read_checkpoint(const std::string& path) {
   DemState s;
   const std::vector<double> mf = r.get<double>("meta.f64");
   const std::vector<std::int64_t> mi = r.get<std::int64_t>("meta.i64");
-  if (mf.size() != 2 || mi.size() != 3) r.fail("the meta sections have the wrong length");
+  if (mf.size() != 2 || mi.size() != 4) r.fail("the meta sections have the wrong length");
   s.time = mf[0];
   s.time_step = mf[1];
   s.steps = long(mi[0]);
   s.list.rebuilds = long(mi[1]);
   s.walls.n_walls = int(mi[2]);
+  s.next_id = mi[3];
   HostParticles& p = s.particles;
   p.pos = r.get<Vec3>("p.pos");
   p.vel = r.get<Vec3>("p.vel");
@@ -240,6 +244,16 @@ DemState read_checkpoint(const std::string& path) {
   const std::vector<std::int64_t> taken = r.get<std::int64_t>("out.count");
   s.outlet_count.assign(taken.begin(), taken.end());
   s.outlet_mass = r.get<double>("out.mass");
+  const std::vector<char> joined = r.get<char>("ins.state");
+  std::string one;
+  for (char ch : joined) {
+    if (ch != '\n') {
+      one += ch;
+      continue;
+    }
+    s.insertion_states.push_back(one);
+    one.clear();
+  }
   // Indices must stay inside the arrays they index.
   const std::size_t m = l.partner.size();
   for (int j : l.partner)

@@ -1,10 +1,12 @@
 #include "io/dem_run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <memory>
 #include <fmt/format.h>
 #include <stdexcept>
+#include <vector>
 
 #include "core/device_memory.hpp"
 #include "io/checkpoint.hpp"
@@ -59,6 +61,21 @@ void check_initial_overlap(DemSystem& sys, std::FILE* log) {
   if (d.max_overlap_ratio > 0.01)
     std::fprintf(log, "warning: particles start overlapping by up to %.1f%% of a diameter; they will be pushed apart\n",
                  100.0 * d.max_overlap_ratio);
+}
+
+// A feed whose region is too full to place its spheres falls behind; say so
+// once per insertion, since the run then does not do what the case asks.
+void warn_about_backlog(const DemSystem& sys, std::vector<bool>& warned, std::FILE* log) {
+  const std::vector<Inserter>& ins = sys.inserters();
+  for (std::size_t k = 0; k < ins.size(); ++k) {
+    const long behind = ins[k].target(sys.time()) - ins[k].inserted();
+    if (warned[k] || behind <= std::max(10L, ins[k].target(sys.time()) / 100)) continue;
+    std::fprintf(log,
+                 "\nwarning: [[insertion]] #%zu is %ld spheres behind at t = %.4g s: its region is too full to place "
+                 "them without overlaps; make the region larger or the rate lower\n",
+                 k + 1, behind, sys.time());
+    warned[k] = true;
+  }
 }
 
 std::string status(const Diagnostics& d) {
@@ -128,6 +145,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
     outlet_log = std::make_unique<OutletLog>((std::filesystem::path(dir) / "outlets.csv").string(), c.outlet_names,
                                              sys.outlet_totals(), sys.time());
   Diagnostics d;
+  std::vector<bool> warned(sys.inserters().size(), false);
   for (long s = sys.step_count() + 1; s <= total; ++s) {
     sys.step();
     const bool last = s == total;
@@ -146,6 +164,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
     if (s % 32 == 0 && !last && progress.due()) {
       d = sys.diagnostics();
       check_finite(d, sys, c.rayleigh_time);
+      warn_about_backlog(sys, warned, log);
       progress.update(sys.time(), sys.step_count(), status(d), true);
     }
   }
