@@ -1,10 +1,12 @@
 // Every case in cases/ runs here (shortened where needed) so none rots.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
 #include "io/case_file.hpp"
+#include "io/checkpoint.hpp"
 #include "io/dem_run.hpp"
 
 using namespace winnow;
@@ -35,4 +37,26 @@ TEST(Cases, SettlingBedComesToRestWithoutExcessOverlap) {
   EXPECT_GT(r.final_state.particle_contacts, 2 * 10000);  // a packed bed, not a gas
   EXPECT_TRUE(std::filesystem::exists(o.output_directory + "/particles.pvd"));
   EXPECT_EQ(r.frames, int(c.end_time / c.output.interval + 0.5) + 1);
+}
+
+// The hopper, shortened to 0.35 s: the fill has landed and discharge has
+// started through the orifice (tens of spheres counted by the outlet), every
+// sphere is accounted for, and none has crossed the hopper walls.
+TEST(Cases, HopperDischargeFlows) {
+  const DemCase c = read_dem_case(case_path("hopper_discharge"));
+  RunOptions o;
+  o.output_directory = scratch("hopper_discharge");
+  o.end_time = 0.35;
+  const RunSummary r = run_dem_case(c, o, stdout);
+  EXPECT_TRUE(std::filesystem::exists(o.output_directory + "/outlets.csv"));
+  const DemState s = read_checkpoint(o.output_directory + "/checkpoint.wnc");
+  ASSERT_EQ(s.outlet_count.size(), 1u);
+  EXPECT_GT(s.outlet_count[0], 20);
+  EXPECT_EQ(long(s.particles.size()) + s.outlet_count[0], c.settings.insertions[0].count);
+  for (const Vec3& x : s.particles.pos) {
+    EXPECT_LT(std::fabs(x.x), 0.05);
+    // Inside the wedge: the walls run from x = +-8 mm at z = 0 to +-50 mm at z = 70 mm.
+    if (x.z > 0.0 && x.z < 0.07) EXPECT_LT(std::fabs(x.x), 0.008 + x.z * 0.042 / 0.07);
+  }
+  EXPECT_LT(r.final_state.max_overlap_ratio, 0.05);
 }
