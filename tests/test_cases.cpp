@@ -60,3 +60,49 @@ TEST(Cases, HopperDischargeFlows) {
   }
   EXPECT_LT(r.final_state.max_overlap_ratio, 0.05);
 }
+
+namespace {
+
+// Tilt of a bed's free surface in the x-z plane, in degrees: the direction
+// of the major principal axis of the particle positions (a circular segment
+// is symmetric about the normal to its chord).
+double surface_angle(const HostParticles& p) {
+  double mx = 0, mz = 0;
+  for (const Vec3& x : p.pos) {
+    mx += x.x;
+    mz += x.z;
+  }
+  mx /= double(p.size());
+  mz /= double(p.size());
+  double sxx = 0, szz = 0, sxz = 0;
+  for (const Vec3& x : p.pos) {
+    sxx += (x.x - mx) * (x.x - mx);
+    szz += (x.z - mz) * (x.z - mz);
+    sxz += (x.x - mx) * (x.z - mz);
+  }
+  return 0.5 * std::atan2(2.0 * sxz, sxx - szz) * 180.0 / 3.14159265358979323846;
+}
+
+}  // namespace
+
+// The rotating drum, in full (2 s): the bed is carried up the rising side
+// and its surface settles to a steady dynamic angle of repose. Averaged over
+// 1.0-1.5 s and over 1.5-2.0 s (sampled every 0.05 s; the bed avalanches)
+// the angle agrees within 3 degrees, lies between 20 and 40 degrees, and
+// tilts the right way (down towards +x, the falling side).
+TEST(Cases, RotatingDrumReachesASteadyAngleOfRepose) {
+  const DemCase c = read_dem_case(case_path("rotating_drum"));
+  DemSystem sys(c.particles, c.walls, c.materials, c.overrides, c.settings);
+  sys.run(long(1.0 / sys.time_step()));
+  double first = 0, second = 0;
+  for (int k = 1; k <= 20; ++k) {
+    sys.run(long(0.05 / sys.time_step()));
+    const HostParticles p = sys.particles_by_id();
+    ASSERT_EQ(long(p.size()), c.settings.insertions[0].count);
+    (k <= 10 ? first : second) += surface_angle(p) / 10.0;
+  }
+  std::printf("  drum surface angle: %.1f deg over 1.0-1.5 s, %.1f deg over 1.5-2.0 s\n", first, second);
+  EXPECT_NEAR(first, second, 3.0);
+  EXPECT_LT(second, -20.0);
+  EXPECT_GT(second, -40.0);
+}

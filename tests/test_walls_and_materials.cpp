@@ -192,3 +192,47 @@ TEST(Walls, SphereInCylinderRestsAtStaticOverlapAndBouncesElastically) {
   EXPECT_NEAR(q.vel[0].y, -0.6, 1e-3);
   EXPECT_NEAR(q.vel[0].z, -0.8, 1e-3);
 }
+
+// A box lifted at 0.1 m/s carries the spheres resting on its floor: after
+// 0.5 s (50 mm of lift) none is lost, all are inside the moved box, and they
+// rise at the box's speed (mean within 1%).
+TEST(MovingWalls, LiftedBoxCarriesItsContents) {
+  Material m;
+  m.name = "m";
+  m.young_modulus = 1e7;
+  m.poisson_ratio = 0.3;
+  m.density = 2500;
+  m.restitution = 0.5;
+  m.friction = 0.5;
+  HostParticles p;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j)
+      for (int k = 0; k < 3; ++k) p.add({0.005 + 0.0045 * i, 0.005 + 0.0045 * j, 0.0025 + 0.0045 * k}, {}, 0.002, 2500, 0, p.size());
+  std::vector<Wall> walls;
+  const Vec3 up{0, 0, 0.1};
+  for (Vec3 n : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}})
+    for (Vec3 at : {Vec3{0, 0, 0}, Vec3{0.03, 0.03, 0.05}}) {
+      Wall w;
+      w.point = at;
+      w.normal = n;
+      w.velocity = up;
+      walls.push_back(w);
+    }
+  DemSettings s;
+  s.time_step = 2e-5;
+  s.skin = 0.001;
+  DemSystem sys(p, walls, {m}, {}, s);
+  sys.run(long(0.5 / s.time_step));
+  const HostParticles q = sys.particles_by_id();
+  ASSERT_EQ(q.size(), p.size());
+  const double lift = 0.1 * sys.time();
+  double vz = 0;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    EXPECT_GT(q.pos[i].z, lift);
+    EXPECT_LT(q.pos[i].z, lift + 0.05);
+    EXPECT_GT(q.pos[i].x, 0.0);
+    EXPECT_LT(q.pos[i].x, 0.03);
+    vz += q.vel[i].z / double(q.size());
+  }
+  EXPECT_NEAR(vz, 0.1, 1e-3);
+}

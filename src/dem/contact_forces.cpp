@@ -87,7 +87,10 @@ void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& c
         continue;
       }
       active |= bit;
-      const ContactGeometry g = wall_geometry(nrm, overlap, v.vel[i], v.omega[i], ri, v.mass[i]);
+      const Wall& wall = c.walls[w];
+      const Vec3 at = v.pos[i] - (ri - overlap) * nrm;  // the contact point on the wall
+      const ContactGeometry g = wall_geometry(nrm, overlap, v.vel[i], v.omega[i], ri, v.mass[i],
+                                              wall_surface_velocity(wall, at), wall_angular_velocity(wall));
       const PairProperties& props =
           c.pair_table[std::size_t(v.material[i]) * c.n_materials + c.walls[w].material];
       const ContactForce cf = hertz_mindlin(g, props, c.settings, c.dt, h);

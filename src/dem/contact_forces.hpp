@@ -48,13 +48,15 @@ WINNOW_HD_INLINE ContactGeometry pair_geometry(Vec3 n, double overlap, Vec3 vi, 
   return g;
 }
 
-// Geometry of a sphere-wall contact: the wall is fixed, of infinite radius and mass.
-WINNOW_HD_INLINE ContactGeometry wall_geometry(Vec3 n, double overlap, Vec3 v, Vec3 w, double r, double m) {
+// Geometry of a sphere-wall contact: the wall is of infinite radius and
+// mass; its surface moves at v_wall at the contact point and turns at w_wall.
+WINNOW_HD_INLINE ContactGeometry wall_geometry(Vec3 n, double overlap, Vec3 v, Vec3 w, double r, double m,
+                                               Vec3 v_wall, Vec3 w_wall) {
   ContactGeometry g;
   g.normal = n;
   g.overlap = overlap;
-  g.contact_velocity = v - cross(r * w, n);
-  g.relative_omega = w;
+  g.contact_velocity = v - cross(r * w, n) - v_wall;
+  g.relative_omega = w - w_wall;
   g.r_eff = r;
   g.m_eff = m;
   g.inertia_i = 1.4 * m * r * r;

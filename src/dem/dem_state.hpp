@@ -37,6 +37,7 @@ struct DemState {
   std::vector<long> outlet_count;
   std::vector<double> outlet_mass;
   std::int64_t next_id = 0;
+  std::vector<Vec3> wall_positions;  // point, lo, hi of each wall (they may move)
   std::vector<std::string> insertion_states;  // Inserter::state() of each
 };
 

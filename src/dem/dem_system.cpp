@@ -22,6 +22,7 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
   outlet_totals_.mass.assign(settings_.outlets.size(), 0.0);
   pair_table_.assign(pair_table(materials_, overrides));
   walls_device_.assign(walls_);
+  for (const Wall& w : walls_) walls_move_ = walls_move_ || norm2(w.velocity) > 0.0;
   HostParticles wrapped = particles;
   for (Vec3& x : wrapped.pos) x = settings_.periodic.wrap(x);
   particles_.upload(wrapped);
@@ -49,6 +50,10 @@ void DemSystem::step() {
   const double dt = settings_.time_step;
   if (!inserters_.empty()) insert_due_particles();
   kick_and_drift(particles_, dt, settings_.periodic);
+  if (walls_move_) {  // walls take their positions at t + dt with the particles
+    for (Wall& w : walls_) advance_wall(w, dt);
+    walls_device_.assign(walls_);
+  }
   if (!settings_.outlets.empty()) remove_outlet_particles();
   if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
   compute_forces(dt, 0.5 * dt);  // ends with the second half kick
@@ -85,7 +90,7 @@ bool DemSystem::insert_due_particles() {
   HostParticles added;
   for (Inserter& ins : inserters_) {
     if (!ins.due(time_)) continue;
-    const HostParticles batch = ins.insert(time_, current, next_id_);
+    const HostParticles batch = ins.insert(time_, current, next_id_, walls_);
     next_id_ += std::int64_t(batch.size());
     current.append(batch);  // later inserters must avoid these too
     added.append(batch);
@@ -127,6 +132,7 @@ DemState DemSystem::save() const {
   s.outlet_count = outlet_totals_.count;
   s.outlet_mass = outlet_totals_.mass;
   s.next_id = next_id_;
+  for (const Wall& w : walls_) s.wall_positions.insert(s.wall_positions.end(), {w.point, w.lo, w.hi});
   for (const Inserter& ins : inserters_) s.insertion_states.push_back(ins.state());
   return s;
 }
@@ -150,6 +156,14 @@ void DemSystem::restore(const DemState& s) {
                                             s.insertion_states.size(), inserters_.size()));
   for (std::size_t k = 0; k < inserters_.size(); ++k) inserters_[k].set_state(s.insertion_states[k]);
   next_id_ = s.next_id;
+  if (s.wall_positions.size() != 3 * walls_.size())
+    throw std::invalid_argument("the checkpoint's wall positions do not match the case's walls");
+  for (std::size_t k = 0; k < walls_.size(); ++k) {
+    walls_[k].point = s.wall_positions[3 * k];
+    walls_[k].lo = s.wall_positions[3 * k + 1];
+    walls_[k].hi = s.wall_positions[3 * k + 2];
+  }
+  walls_device_.assign(walls_);
   const std::size_t n = s.particles.size();
   outlet_totals_.count = s.outlet_count;
   outlet_totals_.mass = s.outlet_mass;

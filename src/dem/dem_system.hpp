@@ -74,6 +74,7 @@ class DemSystem {
   std::vector<Wall> walls_;
   DeviceArray<PairProperties> pair_table_;
   DeviceArray<Wall> walls_device_;
+  bool walls_move_ = false;  // some wall translates: positions updated every step
   DeviceArray<Outlet> outlets_device_;
   DeviceArray<std::uint8_t> flags_;  // outlets: 0 stays, k + 1 taken by outlet k
   OutletTotals outlet_totals_;

@@ -45,6 +45,14 @@ class OverlapGrid {
   std::unordered_map<std::uint64_t, std::vector<Sphere>> cells_;
 };
 
+bool touches_a_wall(const std::vector<Wall>& walls, Vec3 x, double r) {
+  Vec3 n;
+  double overlap;
+  for (const Wall& w : walls)
+    if (wall_contact(w, x, r, n, overlap)) return true;
+  return false;
+}
+
 }  // namespace
 
 Inserter::Inserter(const InsertionSpec& spec) : spec_(spec), rng_(spec.seed) {
@@ -60,7 +68,8 @@ long Inserter::target(double t) const {
   return long(std::floor(spec_.rate * active + 1e-9));
 }
 
-HostParticles Inserter::insert(double t, const HostParticles& existing, std::int64_t next_id, int attempts) {
+HostParticles Inserter::insert(double t, const HostParticles& existing, std::int64_t next_id,
+                               const std::vector<Wall>& walls, int attempts) {
   HostParticles out;
   const long want = target(t) - inserted_;
   if (want <= 0) return out;
@@ -80,16 +89,18 @@ HostParticles Inserter::insert(double t, const HostParticles& existing, std::int
   const double r = spec_.radius;
   std::uniform_real_distribution<double> ux(spec_.lo.x + r, spec_.hi.x - r), uy(spec_.lo.y + r, spec_.hi.y - r),
       uz(spec_.lo.z + r, spec_.hi.z - r);
-  for (long k = 0; k < want; ++k) {
+  // A sphere that finds no spot is skipped; ten such in a row mean the
+  // region is full for now.
+  for (long k = 0, misses = 0; k < want && misses < 10; ++k) {
     bool placed = false;
     for (int a = 0; a < attempts && !placed; ++a) {
       const Vec3 x{ux(rng_), uy(rng_), uz(rng_)};
-      if (!grid.free(x, r)) continue;
+      if (!grid.free(x, r) || touches_a_wall(walls, x, r)) continue;
       grid.add(x, r);
       out.add(x, spec_.velocity, r, spec_.density, spec_.material, next_id++);
       placed = true;
     }
-    if (!placed) break;  // the region is full for now
+    misses = placed ? 0 : misses + 1;
   }
   inserted_ += long(out.size());
   return out;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "dem/particles.hpp"
+#include "dem/walls.hpp"
 
 namespace winnow {
 
@@ -33,9 +34,11 @@ class Inserter {
   bool due(double t) const { return target(t) > inserted_; }
 
   // Places up to target(t) - inserted() new spheres among `existing` (any
-  // order) without overlaps, ids from next_id on. Spheres that find no free
-  // spot in `attempts` tries stay due for a later call.
-  HostParticles insert(double t, const HostParticles& existing, std::int64_t next_id, int attempts = 200);
+  // order) without overlaps, with each other or with the walls, ids from
+  // next_id on. Spheres that find no free spot in `attempts` tries stay due
+  // for a later call (after ten such misses in a row the call gives up).
+  HostParticles insert(double t, const HostParticles& existing, std::int64_t next_id,
+                       const std::vector<Wall>& walls = {}, int attempts = 1000);
 
   long inserted() const { return inserted_; }
   const InsertionSpec& spec() const { return spec_; }

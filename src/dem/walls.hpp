@@ -22,7 +22,28 @@ struct Wall {
   // (0 = infinite; an open tube, the rims do not touch), particles inside or out.
   double radius = 0.0, half_length = 0.0;
   bool inside = true;
+  // Prescribed motion: the wall translates at `velocity` (its position moves
+  // each step); a cylinder also spins at `spin` rad/s about its axis, which
+  // moves its surface but not its shape (a rotating drum).
+  Vec3 velocity;
+  double spin = 0.0;
 };
+
+// Velocity of the wall's surface at point q, and its angular velocity.
+WINNOW_HD_INLINE Vec3 wall_surface_velocity(const Wall& w, Vec3 q) {
+  if (w.kind == WallKind::cylinder && w.spin != 0.0) return w.velocity + w.spin * cross(w.normal, q - w.point);
+  return w.velocity;
+}
+WINNOW_HD_INLINE Vec3 wall_angular_velocity(const Wall& w) {
+  return w.kind == WallKind::cylinder ? w.spin * w.normal : Vec3{};
+}
+
+// Moves a translating wall by dt.
+inline void advance_wall(Wall& w, double dt) {
+  w.point += dt * w.velocity;
+  w.lo += dt * w.velocity;
+  w.hi += dt * w.velocity;
+}
 
 // Sphere against a cylinder's mantle, treated like a plane at the contact
 // point (R* = particle radius, as LIGGGHTS does for its primitive walls).

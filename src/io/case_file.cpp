@@ -77,7 +77,7 @@ void read_pairs(TableReader& top, DemCase& c, const MaterialIndex& index) {
   }
 }
 
-void add_box_planes(DemCase& c, Vec3 lo, Vec3 hi, int material) {
+void add_box_planes(DemCase& c, Vec3 lo, Vec3 hi, int material, Vec3 velocity) {
   const Vec3 normals[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   for (int d = 0; d < 3; ++d)
     for (const Vec3& p : {lo, hi}) {
@@ -86,6 +86,7 @@ void add_box_planes(DemCase& c, Vec3 lo, Vec3 hi, int material) {
       w.material = material;
       w.point = p;
       w.normal = normals[d];
+      w.velocity = velocity;
       c.walls.push_back(w);
     }
 }
@@ -99,6 +100,7 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
     const int material = material_ref(r, index);
     Wall w;
     w.material = material;
+    w.velocity = r.vec3("velocity", Vec3{});
     if (type == "plane") {
       w.kind = WallKind::plane;
       w.point = r.vec3("point");
@@ -111,6 +113,7 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
       w.radius = r.number("radius", std::nullopt, positive());
       w.half_length = 0.5 * r.number("length", 0.0, non_negative());
       w.inside = r.choice("side", {"inside", "outside"}, std::string("inside")) == "inside";
+      w.spin = r.number("angular_velocity", 0.0);
       c.walls.push_back(w);
     } else if (type == "rectangle") {
       w.kind = WallKind::bounded_plane;
@@ -128,7 +131,7 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
       const Vec3 lo = r.vec3("min"), hi = r.vec3("max");
       if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z)) r.fail("max", "must exceed min in every axis");
       if (type == "box") {
-        add_box_planes(c, lo, hi, material);
+        add_box_planes(c, lo, hi, material, w.velocity);
       } else {
         w.kind = WallKind::box_obstacle;
         w.lo = lo;

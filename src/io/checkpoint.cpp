@@ -185,6 +185,7 @@ void write_checkpoint(const std::string& path, const DemState& s) {
   w.section("w.active", s.walls.active);
   w.section("out.count", std::vector<std::int64_t>(s.outlet_count.begin(), s.outlet_count.end()));
   w.section("out.mass", s.outlet_mass);
+  w.section("w.positions", s.wall_positions);
   std::string joined;
   for (const std::string& ins : s.insertion_states) joined += ins + '\n';
   w.section("ins.state", std::vector<char>(joined.begin(), joined.end()));
@@ -244,6 +245,7 @@ DemState read_checkpoint(const std::string& path) {
   const std::vector<std::int64_t> taken = r.get<std::int64_t>("out.count");
   s.outlet_count.assign(taken.begin(), taken.end());
   s.outlet_mass = r.get<double>("out.mass");
+  s.wall_positions = r.get<Vec3>("w.positions");
   const std::vector<char> joined = r.get<char>("ins.state");
   std::string one;
   for (char ch : joined) {

@@ -89,12 +89,14 @@ double next_multiple(double interval, double t, double dt) {
   return (std::floor((t + 0.5 * dt) / interval) + 1.0) * interval;
 }
 
-void print_header(const DemCase& c, long total, double end_time, const std::string& dir, std::FILE* log) {
+void print_header(const DemCase& c, DemSystem& sys, long total, double end_time, const std::string& dir,
+                  std::FILE* log) {
   const double dt = c.settings.time_step;
   std::fprintf(log,
-               "winnow dem: case '%s' | %zu particles, %zu walls, %zu materials | dt = %.4g s (%.1f%% of Rayleigh "
-               "time %.4g s) | %ld steps to t = %.4g s | backend %s x%d\n",
-               c.name.c_str(), c.particles.size(), c.walls.size(), c.materials.size(), dt, 100.0 * dt / c.rayleigh_time,
+               "winnow dem: case '%s' | %zu particles, %zu walls, %zu materials, %zu insertions, %zu outlets | "
+               "dt = %.4g s (%.1f%% of Rayleigh time %.4g s) | %ld steps to t = %.4g s | backend %s x%d\n",
+               c.name.c_str(), sys.particles().size(), c.walls.size(), c.materials.size(),
+               c.settings.insertions.size(), c.settings.outlets.size(), dt, 100.0 * dt / c.rayleigh_time,
                c.rayleigh_time, total, end_time, backend_name(), backend_parallelism());
   std::fprintf(log, "output: %s/particles.pvd (open in ParaView)\n", dir.c_str());
 }
@@ -120,7 +122,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
   DemSystem sys(c.particles, c.walls, c.materials, c.overrides, c.settings);
   const double dt = sys.time_step();
   const long total = long(std::ceil(end_time / dt - 1e-9));
-  print_header(c, total, end_time, dir, log);
+  print_header(c, sys, total, end_time, dir, log);
   if (!options.restart_file.empty()) {
     try {
       sys.restore(read_checkpoint(options.restart_file));
