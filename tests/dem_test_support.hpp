@@ -54,6 +54,20 @@ inline Wall rectangle_z(Vec3 c, double half_u, double half_v, int material) {
   return w;
 }
 
+// Total linear momentum, and the sum of |m v| as the scale its error is judged by.
+struct Momentum {
+  Vec3 total;
+  double scale = 0.0;
+};
+inline Momentum momentum(const HostParticles& p) {
+  Momentum m;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    m.total += p.mass[i] * p.vel[i];
+    m.scale += p.mass[i] * norm(p.vel[i]);
+  }
+  return m;
+}
+
 inline double sphere_mass(double density, double r) { return density * 4.0 / 3.0 * pi * r * r * r; }
 
 struct Scene {

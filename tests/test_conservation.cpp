@@ -88,21 +88,15 @@ TEST(Conservation, LinearMomentumConservedToRoundOff) {
   random_gas(s, 6, 2e-3, 4.5e-3, 0.5, 7);
   s.settings.time_step = 0.2 * rayleigh_time(s.materials[0], 2e-3);
   DemSystem sys = s.make();
-  auto momentum = [&] {
-    const HostParticles p = sys.particles_by_id();
-    Vec3 m;
-    double scale = 0.0;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      m += p.mass[i] * p.vel[i];
-      scale += p.mass[i] * norm(p.vel[i]);
-    }
-    return std::make_pair(m, scale);
-  };
-  const auto [p0, scale] = momentum();
-  sys.run(3000);
-  EXPECT_GT(sys.diagnostics().particle_contacts + 0, -1);
-  const auto [p1, unused] = momentum();
-  EXPECT_LT(norm(p1 - p0), 1e-12 * scale);
+  const Momentum before = momentum(sys.particles_by_id());
+  long contacts = 0;
+  for (int k = 0; k < 30; ++k) {
+    sys.run(100);
+    contacts += sys.diagnostics().particle_contacts;
+  }
+  EXPECT_GT(contacts, 20);  // contacts seen at the 30 samples: the cloud really collided
+  const Momentum after = momentum(sys.particles_by_id());
+  EXPECT_LT(norm(after.total - before.total), 1e-12 * before.scale);
 }
 
 namespace {

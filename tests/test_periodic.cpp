@@ -104,13 +104,7 @@ TEST(Periodic, GasInAFullyPeriodicBox) {
         s.add_sphere({0.005 * i + 0.0025, 0.005 * j + 0.0025, 0.005 * k + 0.0025}, {u(rng), u(rng), u(rng)}, r);
   s.settings.time_step = 0.2 * rayleigh_time(s.materials[0], r);
   DemSystem sys = s.make();
-  const HostParticles p0 = sys.particles_by_id();
-  Vec3 m0;
-  double scale = 0;
-  for (std::size_t i = 0; i < p0.size(); ++i) {
-    m0 += p0.mass[i] * p0.vel[i];
-    scale += p0.mass[i] * norm(p0.vel[i]);
-  }
+  const Momentum before = momentum(sys.particles_by_id());
   long across = 0;
   for (int k = 0; k < 4000; ++k) {
     sys.step();
@@ -124,16 +118,14 @@ TEST(Periodic, GasInAFullyPeriodicBox) {
       }
   }
   const HostParticles p = sys.particles_by_id();
-  Vec3 m;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    m += p.mass[i] * p.vel[i];
     for (double c : {p.pos[i].x, p.pos[i].y, p.pos[i].z}) {
       EXPECT_GE(c, 0.0);
       EXPECT_LT(c, 0.02);
     }
   }
   EXPECT_GT(across, 0);
-  EXPECT_LT(norm(m - m0), 1e-12 * scale);
+  EXPECT_LT(norm(momentum(p).total - before.total), 1e-12 * before.scale);
 }
 
 TEST(Periodic, TooShortAPeriodIsRefused) {

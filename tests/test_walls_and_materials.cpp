@@ -197,13 +197,7 @@ TEST(Walls, SphereInCylinderRestsAtStaticOverlapAndBouncesElastically) {
 // 0.5 s (50 mm of lift) none is lost, all are inside the moved box, and they
 // rise at the box's speed (mean within 1%).
 TEST(MovingWalls, LiftedBoxCarriesItsContents) {
-  Material m;
-  m.name = "m";
-  m.young_modulus = 1e7;
-  m.poisson_ratio = 0.3;
-  m.density = 2500;
-  m.restitution = 0.5;
-  m.friction = 0.5;
+  const Material m = material(1e7, 0.3, 2500.0, 0.5, 0.5);
   HostParticles p;
   for (int i = 0; i < 5; ++i)
     for (int j = 0; j < 5; ++j)
