@@ -35,6 +35,7 @@ add_library(winnow_io STATIC
   io/progress.cpp
   io/dem_run.cpp
   io/checkpoint.cpp
+  io/atomic_file.cpp
   io/outlet_log.cpp)
 target_include_directories(winnow_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_io PUBLIC winnow_dem tomlplusplus::tomlplusplus fmt::fmt)

@@ -1,13 +1,12 @@
 #include "io/checkpoint.hpp"
 
+#include "io/atomic_file.hpp"
+
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fcntl.h>
-#include <filesystem>
 #include <fmt/format.h>
 #include <map>
-#include <unistd.h>
 
 namespace winnow {
 
@@ -22,8 +21,8 @@ class Writer {
  public:
   template <class T>
   void section(const char* tag, const std::vector<T>& v) {
-    char t[tag_bytes] = {};
-    std::strncpy(t, tag, tag_bytes - 1);
+    char t[tag_bytes] = {};  // NUL-padded; tags are at most 15 characters
+    std::memcpy(t, tag, strnlen(tag, tag_bytes - 1));
     append(t, tag_bytes);
     const std::uint64_t size = sizeof(T), count = v.size();
     append(&size, sizeof size);
@@ -113,33 +112,6 @@ class Reader {
   std::map<std::string, Section> sections_;
 };
 
-void write_durably(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw CheckpointError(fmt::format("cannot write {}: {}", tmp, std::strerror(errno)));
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) {
-      const int err = errno;
-      ::close(fd);
-      throw CheckpointError(fmt::format("cannot write {}: {}", tmp, std::strerror(err)));
-    }
-    done += std::size_t(w);
-  }
-  if (::fsync(fd) != 0 || ::close(fd) != 0)
-    throw CheckpointError(fmt::format("cannot flush {} to disk: {}", tmp, std::strerror(errno)));
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw CheckpointError(fmt::format("cannot rename {} to {}: {}", tmp, path, std::strerror(errno)));
-  // Make the rename itself durable.
-  const std::string dir = std::filesystem::absolute(path).parent_path().string();
-  const int dfd = ::open(dir.c_str(), O_RDONLY);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
-}
 
 }  // namespace
 
@@ -189,7 +161,7 @@ void write_checkpoint(const std::string& path, const DemState& s) {
   std::string joined;
   for (const std::string& ins : s.insertion_states) joined += ins + '\n';
   w.section("ins.state", std::vector<char>(joined.begin(), joined.end()));
-  write_durably(path, w.finish());
+  write_file_atomically(path, w.finish(), Durability::synced);
 }
 
 DemState read_checkpoint(const std::string& path) {

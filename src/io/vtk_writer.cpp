@@ -1,5 +1,7 @@
 #include "io/vtk_writer.hpp"
 
+#include "io/atomic_file.hpp"
+
 #include <cstdint>
 #include <cstdio>
 #include <fmt/format.h>
@@ -31,15 +33,6 @@ std::string header_entry(const AppendedArray& a, std::uint64_t offset) {
 
 }  // namespace
 
-void write_file_atomically(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) throw std::runtime_error(fmt::format("cannot write {}: {}", tmp, std::strerror(errno)));
-  const bool ok = std::fwrite(content.data(), 1, content.size(), f) == content.size();
-  if (std::fclose(f) != 0 || !ok) throw std::runtime_error(fmt::format("cannot write {} (disk full?)", tmp));
-  if (std::rename(tmp.c_str(), path.c_str()) != 0)
-    throw std::runtime_error(fmt::format("cannot rename {} to {}: {}", tmp, path, std::strerror(errno)));
-}
 
 void write_particles_vtp(const std::string& path, const HostParticles& p) {
   const std::size_t n = p.size();
@@ -85,7 +78,7 @@ void write_particles_vtp(const std::string& path, const HostParticles& p) {
   xml += "</Verts>\n</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_";
   xml += blob;
   xml += "\n</AppendedData>\n</VTKFile>\n";
-  write_file_atomically(path, xml);
+  write_file_atomically(path, xml, Durability::buffered);
 }
 
 int PvdSeries::keep_existing_before(double time) {
@@ -110,7 +103,7 @@ void PvdSeries::add(double time, const std::string& file) {
   for (const auto& [t, f] : frames_)
     xml += fmt::format("<DataSet timestep=\"{:.9g}\" group=\"\" part=\"0\" file=\"{}\"/>\n", t, f);
   xml += "</Collection>\n</VTKFile>\n";
-  write_file_atomically(path_, xml);
+  write_file_atomically(path_, xml, Durability::buffered);
 }
 
 }  // namespace winnow

@@ -25,8 +25,5 @@ class PvdSeries {
   std::vector<std::pair<double, std::string>> frames_;
 };
 
-// Writes `content` to `path` through a temporary file and a rename, so a
-// reader never sees a half-written file.
-void write_file_atomically(const std::string& path, const std::string& content);
 
 }  // namespace winnow
