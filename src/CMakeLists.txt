@@ -14,7 +14,9 @@ add_library(winnow_dem STATIC
   ${WINNOW_KERNEL_FILES}
   dem/material.cpp
   dem/insertion.cpp
+  dem/size_distribution.cpp
   dem/time_step.cpp
+  dem/mesh_walls.cpp
   dem/dem_system.cpp)
 target_include_directories(winnow_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_dem PUBLIC OpenMP::OpenMP_CXX fmt::fmt)
@@ -36,7 +38,8 @@ add_library(winnow_io STATIC
   io/dem_run.cpp
   io/checkpoint.cpp
   io/atomic_file.cpp
-  io/outlet_log.cpp)
+  io/outlet_log.cpp
+  io/stl_reader.cpp)
 target_include_directories(winnow_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_io PUBLIC winnow_dem tomlplusplus::tomlplusplus fmt::fmt)
 winnow_target_defaults(winnow_io)

@@ -11,6 +11,8 @@ add_executable(winnow_tests
   test_periodic.cpp
   test_outlets.cpp
   test_insertion.cpp
+  test_mesh_walls.cpp
+  test_size_distribution.cpp
   test_cases.cpp)
 target_link_libraries(winnow_tests PRIVATE winnow_io GTest::gtest_main)
 target_compile_definitions(winnow_tests PRIVATE WINNOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

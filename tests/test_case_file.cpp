@@ -177,3 +177,94 @@ TEST(CaseFile, ReadsPeriodicDomain) {
   err = error_of(replace(text, "max = [0.1, 0.1, 0.2]", "max = [0.1, 0.1, -0.1]"));
   EXPECT_NE(err.find("periodic z axis"), std::string::npos) << err;
 }
+
+namespace {
+
+// valid_case (18 lines) plus insertions from line 19 on.
+const char* sized_insertions = R"([[insertion]]
+material = "glass"
+size = { distribution = "lognormal", d50 = 1e-3, sigma_g = 1.3, min = 5e-4, max = 2e-3, by = "mass" }
+min = [0.01, 0.01, 0.05]
+max = [0.09, 0.09, 0.09]
+mass_rate = 0.01
+[[insertion]]
+material = "glass"
+size = { distribution = "discrete", diameters = [1e-3, 5e-3], fractions = [0.8, 0.2], by = "number" }
+min = [0.01, 0.01, 0.01]
+max = [0.09, 0.09, 0.04]
+solid_fraction = 0.1
+[[insertion]]
+material = "glass"
+size = { distribution = "uniform", min = 4e-4, max = 1e-3, by = "mass" }
+face = { center = [0.05, 0.05, 0.099], normal = [0, 0, -2], u = [1, 0, 0.5], length_u = 0.04, length_v = 0.02 }
+velocity = [0.1, 0.0, -1.0]
+rate = 500
+)";
+
+}  // namespace
+
+// The three kinds of size table and a face: sizes, rates from the mean
+// sphere volume, the skin from the largest diameter of any insertion and
+// the time step from the smallest.
+TEST(CaseFile, ReadsInsertionSizesAndFaces) {
+  const DemCase c = read_dem_case(write_case(std::string(valid_case) + sized_insertions));
+  ASSERT_EQ(c.settings.insertions.size(), 3u);
+  const InsertionSpec& a = c.settings.insertions[0];
+  EXPECT_EQ(a.size.kind(), SizeKind::lognormal);
+  EXPECT_EQ(a.size.basis(), SizeBasis::mass);
+  EXPECT_DOUBLE_EQ(a.size.min_radius(), 2.5e-4);
+  EXPECT_DOUBLE_EQ(a.size.max_radius(), 1e-3);
+  EXPECT_DOUBLE_EQ(a.mass_rate, 0.01);
+  EXPECT_DOUBLE_EQ(a.rate, 0.01 / (2500.0 * a.size.mean_volume()));
+  const InsertionSpec& b = c.settings.insertions[1];
+  EXPECT_EQ(b.size.kind(), SizeKind::discrete);
+  EXPECT_NEAR(b.size.number_fractions()[0], 0.8, 1e-15);
+  // Mean volume pi / 6 (0.8 (1 mm)^3 + 0.2 (5 mm)^3) = pi / 6 * 25.8e-9 m^3.
+  EXPECT_EQ(b.count, std::llround(0.1 * 0.08 * 0.08 * 0.03 / (3.14159265358979323846 / 6.0 * 25.8e-9)));
+  const InsertionSpec& f = c.settings.insertions[2];
+  EXPECT_EQ(f.size.kind(), SizeKind::uniform);
+  ASSERT_TRUE(f.face.has_value());
+  EXPECT_DOUBLE_EQ(f.face->normal.z, -1.0);
+  EXPECT_DOUBLE_EQ(f.face->axis_u.x, 1.0);  // projected onto the face
+  EXPECT_DOUBLE_EQ(f.face->axis_u.z, 0.0);
+  EXPECT_DOUBLE_EQ(f.face->half_u, 0.02);
+  EXPECT_DOUBLE_EQ(f.face->half_v, 0.01);
+  EXPECT_DOUBLE_EQ(f.rate, 500.0);
+  EXPECT_DOUBLE_EQ(c.settings.skin, 0.25 * 5e-3);  // the discrete's 5 mm, not valid_case's 4 mm
+  EXPECT_DOUBLE_EQ(c.rayleigh_time, rayleigh_time(c.materials[0], 2e-4));  // the uniform's 0.4 mm
+}
+
+// Errors in the new keys name file:line:column, the table and the key.
+TEST(CaseFile, InsertionSizeAndFaceErrorsNameLineAndKey) {
+  const std::string base = std::string(valid_case) + sized_insertions;
+  std::string err = error_of(replace(base, "fractions = [0.8, 0.2]", "fractions = [0.8, 0.1]"));
+  EXPECT_NE(err.find("case.toml:27:"), std::string::npos) << err;
+  EXPECT_NE(err.find("[[insertion]] #2 size fractions: sum to 0.9;"), std::string::npos) << err;
+  err = error_of(replace(base, "velocity = [0.1, 0.0, -1.0]", "velocity = [0.1, 0.0, 1.0]"));
+  EXPECT_NE(err.find("case.toml:35:12: [[insertion]] #3 velocity: must have a positive component along the face "
+                     "normal (it has -1 m/s)"),
+            std::string::npos)
+      << err;
+  err = error_of(replace(base, "sigma_g = 1.3", "sigma_g = 1.0"));
+  EXPECT_NE(err.find("case.toml:21:"), std::string::npos) << err;
+  EXPECT_NE(err.find("[[insertion]] #1 size sigma_g: must be > 1"), std::string::npos) << err;
+  err = error_of(replace(base, "sigma_g = 1.3", "sigma = 1.3"));
+  EXPECT_NE(err.find("missing required key 'sigma_g'"), std::string::npos) << err;
+  err = error_of(replace(base, "by = \"mass\" }\nmin", "by = \"mass\", d90 = 1e-3 }\nmin"));
+  EXPECT_NE(err.find("case.toml:21:"), std::string::npos) << err;
+  EXPECT_NE(err.find("unknown key 'd90'"), std::string::npos) << err;
+  err = error_of(replace(base, "material = \"glass\"\nsize = { distribution = \"lognormal\"",
+                         "material = \"glass\"\nradius = 0.001\nsize = { distribution = \"lognormal\""));
+  EXPECT_NE(err.find("case.toml:19:1: [[insertion]] #1: give exactly one of 'radius', 'diameter' or 'size'"),
+            std::string::npos)
+      << err;
+  err = error_of(replace(base, "rate = 500", "count = 500"));
+  EXPECT_NE(err.find("case.toml:36:"), std::string::npos) << err;
+  EXPECT_NE(err.find("count: a face feeds continuously"), std::string::npos) << err;
+  err = error_of(replace(base, "length_v = 0.02", "length_v = 0.0008"));
+  EXPECT_NE(err.find("[[insertion]] #3 face length_v: must exceed the largest sphere diameter, 0.001 m"),
+            std::string::npos)
+      << err;
+  err = error_of(replace(base, "face = {", "min = [0.0, 0.0, 0.0]\nface = {"));
+  EXPECT_NE(err.find("give either a region ('min' and 'max') or a 'face'"), std::string::npos) << err;
+}

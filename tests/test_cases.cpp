@@ -56,9 +56,44 @@ TEST(Cases, HopperDischargeFlows) {
   for (const Vec3& x : s.particles.pos) {
     EXPECT_LT(std::fabs(x.x), 0.05);
     // Inside the wedge: the walls run from x = +-8 mm at z = 0 to +-50 mm at z = 70 mm.
-    if (x.z > 0.0 && x.z < 0.07) EXPECT_LT(std::fabs(x.x), 0.008 + x.z * 0.042 / 0.07);
+    if (x.z > 0.0 && x.z < 0.07) {
+      EXPECT_LT(std::fabs(x.x), 0.008 + x.z * 0.042 / 0.07);
+    }
   }
   EXPECT_LT(r.final_state.max_overlap_ratio, 0.05);
+}
+
+// The conical hopper given as an STL mesh, shortened to 0.45 s: none of its
+// spheres has crossed the mesh, and the discharge rate between 0.2 and
+// 0.45 s is Beverloo's for a circular orifice, W = C rho_b sqrt(g)
+// (D - k d)^{5/2} with C = 0.58, k = 1.5, rho_b = 0.6 rho_p (Beverloo et al.
+// 1961; Nedderman 1992, ch. 10), within 25% (the constants' spread).
+TEST(Cases, ConicalMeshHopperDischargesAtTheBeverlooRate) {
+  const DemCase c = read_dem_case(case_path("conical_hopper"));
+  ASSERT_EQ(c.settings.meshes.size(), 1u);
+  RunOptions o;
+  o.output_directory = scratch("conical_hopper");
+  o.end_time = 0.45;
+  run_dem_case(c, o, stdout);
+  std::FILE* csv = std::fopen((o.output_directory + "/outlets.csv").c_str(), "r");
+  ASSERT_NE(csv, nullptr);
+  char line[512];
+  ASSERT_NE(std::fgets(line, sizeof line, csv), nullptr);  // header
+  double mass = 0.0, t = 0.0, m = 0.0, total = 0.0;
+  long n = 0;
+  while (std::fscanf(csv, "%lf,%ld,%lf,%*d,%lf", &t, &n, &m, &total) == 4)
+    if (t > 0.225) mass += m;  // rows at ~0.25, 0.3, ... 0.45 cover 0.2 .. 0.45 s
+  std::fclose(csv);
+  const double rate = mass / 0.25, rho_b = 0.6 * 2500.0, D = 0.024, d = 0.004;
+  const double beverloo = 0.58 * rho_b * std::sqrt(9.81) * std::pow(D - 1.5 * d, 2.5);
+  EXPECT_NEAR(rate, beverloo, 0.25 * beverloo) << "rate " << rate << " kg/s";
+  const DemState s = read_checkpoint(o.output_directory + "/checkpoint.wnc");
+  EXPECT_GT(s.outlet_count[0], 200);
+  const double tan30 = std::tan(30.0 * M_PI / 180.0);
+  for (const Vec3& x : s.particles.pos) {
+    const double rho = std::hypot(x.x, x.y);
+    if (x.z > 0.0) EXPECT_LT(rho, std::fmin(0.012 + x.z * tan30, 0.030)) << "a sphere crossed the mesh";
+  }
 }
 
 namespace {

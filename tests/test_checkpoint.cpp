@@ -122,7 +122,9 @@ TEST(Checkpoint, DamagedFilesAreRefusedWithTheReason) {
   std::string newer = bytes;
   newer[8] = char(checkpoint_format_version + 1);
   dump(bad, newer);
-  EXPECT_NE(restart_error(bad).find("format version 2; this Winnow reads version 1"), std::string::npos)
+  const std::string expected = "format version " + std::to_string(checkpoint_format_version + 1) +
+                               "; this Winnow reads version " + std::to_string(checkpoint_format_version);
+  EXPECT_NE(restart_error(bad).find(expected), std::string::npos)
       << restart_error(bad);
 
   EXPECT_NE(restart_error(scratch_file("missing.wnc")).find("No such file"), std::string::npos);

@@ -28,7 +28,7 @@ double smallest_gap(const HostParticles& p) {
 
 InsertionSpec feed(double rate) {
   InsertionSpec s;
-  s.radius = r;
+  s.size = SizeDistribution::fixed(2.0 * r);
   s.density = 2500.0;
   s.lo = {0, 0, 0};
   s.hi = {0.02, 0.02, 0.01};
@@ -150,4 +150,180 @@ TEST(Insertion, RestartContinuesTheFeedBitIdentical) {
     ASSERT_EQ(std::memcmp(&a.pos[i], &b.pos[i], sizeof(Vec3)), 0) << "particle " << a.id[i];
     ASSERT_EQ(std::memcmp(&a.vel[i], &b.vel[i], sizeof(Vec3)), 0) << "particle " << a.id[i];
   }
+}
+
+namespace {
+
+// Smallest gap between a sphere of `batch` and one of `others` or another of `batch`.
+double smallest_gap_to(const HostParticles& batch, const HostParticles& others) {
+  double gap = smallest_gap(batch);
+  for (std::size_t i = 0; i < batch.size(); ++i)
+    for (std::size_t j = 0; j < others.size(); ++j)
+      gap = std::fmin(gap, norm(batch.pos[i] - others.pos[j]) - batch.radius[i] - others.radius[j]);
+  return gap;
+}
+
+double total_mass(const HostParticles& p) {
+  double m = 0.0;
+  for (double x : p.mass) m += x;
+  return m;
+}
+
+}  // namespace
+
+// A fill of 2000 spheres of 1 and 2 mm, 70/30 by number (about 10% solids):
+// no overlaps, only the listed sizes, centres at least the largest radius
+// inside the region, and the number fraction of 1 mm spheres within 5
+// standard errors (5 sqrt(0.7 0.3 / 2000) = 0.051) of 0.7.
+TEST(Insertion, BimodalFillHasTheListedSizes) {
+  InsertionSpec s;
+  s.size = SizeDistribution::discrete({1e-3, 2e-3}, {0.7, 0.3}, SizeBasis::number);
+  s.density = 2500.0;
+  s.lo = {0, 0, 0};
+  s.hi = {0.04, 0.04, 0.02};
+  s.count = 2000;
+  s.seed = 5;
+  Inserter ins(s);
+  const HostParticles p = ins.insert(0.0, HostParticles{}, 0);
+  ASSERT_EQ(p.size(), 2000u);
+  EXPECT_GE(smallest_gap(p), 0.0);
+  long small = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    ASSERT_TRUE(p.radius[i] == 0.5e-3 || p.radius[i] == 1e-3) << p.radius[i];
+    small += p.radius[i] == 0.5e-3;
+    const Vec3 x = p.pos[i];
+    ASSERT_TRUE(x.x >= 1e-3 && x.x <= 0.039 && x.y >= 1e-3 && x.y <= 0.039 && x.z >= 1e-3 && x.z <= 0.019);
+  }
+  EXPECT_NEAR(double(small) / 2000.0, 0.7, 5.0 * std::sqrt(0.7 * 0.3 / 2000.0));
+  EXPECT_DOUBLE_EQ(ins.inserted_mass(), total_mass(p));
+}
+
+// A mass feed of log-normal spheres (d50 = 1 mm by mass, sigma_g = 1.3,
+// 0.5 to 2 mm) at 8 g/s, about 8400 spheres per second, falling out of the
+// region: the inserted mass is the request within 2% at 0.1, 0.15 and
+// 0.2 s (about 780 spheres at the first). The feed meters mass, so it is in
+// fact never more than the request and never short of it by a whole
+// largest sphere (0.0105 g, 1.3% of the request at 0.1 s).
+TEST(Insertion, LogNormalMassFeedMatchesTheMassRate) {
+  Scene scene = fed_scene(0.0);
+  InsertionSpec& s = scene.settings.insertions[0];
+  s.size = SizeDistribution::lognormal(1e-3, 1.3, 0.5e-3, 2e-3, SizeBasis::mass);
+  s.mass_rate = 0.008;
+  DemSystem sys = scene.make();
+  const double largest = sphere_mass(2500.0, 1e-3);
+  for (double t_check : {0.1, 0.15, 0.2}) {
+    while (sys.time() < t_check - 0.5 * sys.time_step()) sys.step();
+    const double expected = s.mass_rate * (sys.time() - sys.time_step());  // inserted at the last step's start
+    const double inserted = sys.inserters()[0].inserted_mass();
+    EXPECT_NEAR(inserted, expected, 0.02 * expected) << "t = " << sys.time();
+    EXPECT_LE(inserted, expected * (1.0 + 1e-12));
+    EXPECT_GT(inserted, expected - largest);
+    const HostParticles p = sys.particles().download();
+    EXPECT_NEAR(total_mass(p), inserted, 1e-12 * inserted);
+    EXPECT_EQ(long(p.size()), sys.inserters()[0].inserted());
+  }
+  EXPECT_GT(sys.inserters()[0].inserted(), 1000);
+}
+
+// A feed through a tilted 20 x 16 mm face (normal (1, 0, -1) / sqrt 2) of
+// 1 and 2 mm spheres, 60/40 by number, at 30 g/s (about 6000 spheres per
+// second, 6% solids in the stream), moved on kinematically at the feed
+// velocity between calls 0.1 ms apart. Every new sphere lies on the face's
+// rectangle (projected, at least the largest radius inside its edges), one
+// of its radii downstream of it (so within one largest diameter), overlaps
+// no other (brute force), and has the feed velocity; the inserted mass is
+// the request within 2% at 0.1, 0.2 and 0.3 s, with nothing left owed.
+TEST(Insertion, FaceFeedEntersThroughTheFace) {
+  InsertionSpec s;
+  s.size = SizeDistribution::discrete({1e-3, 2e-3}, {0.6, 0.4}, SizeBasis::number);
+  s.density = 2500.0;
+  InsertionFace f;
+  f.center = {0.01, -0.02, 0.05};
+  f.normal = (1.0 / std::sqrt(2.0)) * Vec3{1, 0, -1};
+  f.axis_u = {0, 1, 0};
+  f.half_u = 0.01;
+  f.half_v = 0.008;
+  s.face = f;
+  s.velocity = {0.3, 0.1, -0.6};
+  s.mass_rate = 0.03;
+  s.seed = 8;
+  Inserter ins(s);
+  const Vec3 axis_v = cross(f.normal, f.axis_u);
+  const double dt = 1e-4, r_max = 1e-3;
+  HostParticles all;
+  long step = 0;
+  for (double t_check : {0.1, 0.2, 0.3}) {
+    for (; double(step) * dt < t_check - 0.5 * dt; ++step) {
+      const double t = double(step) * dt;
+      const HostParticles batch = ins.insert(t, all, std::int64_t(all.size()));
+      for (std::size_t k = 0; k < batch.size(); ++k) {
+        const Vec3 rel = batch.pos[k] - f.center;
+        const double r = batch.radius[k];
+        ASSERT_LE(std::fabs(dot(rel, f.axis_u)), f.half_u - r_max);
+        ASSERT_LE(std::fabs(dot(rel, axis_v)), f.half_v - r_max);
+        ASSERT_GT(dot(rel, f.normal), r);
+        ASSERT_LE(dot(rel, f.normal), std::fmin(2.0 * r_max, r * (1.0 + 1e-5)));
+        ASSERT_EQ(std::memcmp(&batch.vel[k], &s.velocity, sizeof(Vec3)), 0);
+      }
+      ASSERT_GE(smallest_gap_to(batch, all), 0.0) << "t = " << t;
+      all.append(batch);
+      for (std::size_t i = 0; i < all.size(); ++i) all.pos[i] += dt * all.vel[i];
+    }
+    const double t_last = double(step - 1) * dt, expected = s.mass_rate * t_last;
+    EXPECT_NEAR(ins.inserted_mass(), expected, 0.02 * expected) << "t = " << t_last;
+    EXPECT_FALSE(ins.due(t_last));
+  }
+  EXPECT_GT(all.size(), 1500u);
+}
+
+// A face in the plane of a wall (an inlet in a lid): the spheres, one radius
+// and a hair below it, do not count as touching it, so a DEM run feeds at
+// the rate (3000 log-normal spheres per second, within 2% at 0.1 s), all
+// below the lid, without overlaps.
+TEST(Insertion, FaceInAWallPlaneFeeds) {
+  Scene scene = fed_scene(3000.0);
+  InsertionSpec& s = scene.settings.insertions[0];
+  s.size = SizeDistribution::lognormal(1e-3, 1.3, 0.5e-3, 2e-3, SizeBasis::number);
+  InsertionFace f;
+  f.center = {0.0, 0.0, 0.05};
+  f.normal = {0, 0, -1};
+  f.axis_u = {1, 0, 0};
+  f.half_u = f.half_v = 0.01;
+  s.face = f;
+  scene.walls.push_back(plane({0, 0, 0.05}, {0, 0, 1}, 0));
+  DemSystem sys = scene.make();
+  while (sys.time() < 0.1 - 0.5 * sys.time_step()) sys.step();
+  const double expected = 3000.0 * (sys.time() - sys.time_step());
+  EXPECT_NEAR(double(sys.inserters()[0].inserted()), expected, 0.02 * expected);
+  const HostParticles p = sys.particles().download();
+  EXPECT_EQ(long(p.size()), sys.inserters()[0].inserted());
+  EXPECT_GE(smallest_gap(p), 0.0);
+  for (std::size_t i = 0; i < p.size(); ++i) ASSERT_LT(p.pos[i].z + p.radius[i], 0.05);
+}
+
+// A log-normal mass feed restarted from a checkpoint continues bit for bit:
+// the generator, the mass so far and the size drawn for the next sphere
+// all travel.
+TEST(Insertion, RestartWithASizeDistributionIsBitIdentical) {
+  Scene s = fed_scene(0.0);
+  s.settings.insertions[0].size = SizeDistribution::lognormal(1e-3, 1.3, 0.5e-3, 2e-3, SizeBasis::mass);
+  s.settings.insertions[0].mass_rate = 0.004;
+  DemSystem straight = s.make();
+  straight.run(1200);
+  DemSystem first = s.make();
+  first.run(500);
+  const std::string path = (std::filesystem::temp_directory_path() / "winnow_insertion_sizes.wnc").string();
+  write_checkpoint(path, first.save());
+  DemSystem second = s.make();
+  second.restore(read_checkpoint(path));
+  second.run(700);
+  const HostParticles a = straight.particles_by_id(), b = second.particles_by_id();
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 50u);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.id[i], b.id[i]);
+    ASSERT_EQ(a.radius[i], b.radius[i]) << "particle " << a.id[i];
+    ASSERT_EQ(std::memcmp(&a.pos[i], &b.pos[i], sizeof(Vec3)), 0) << "particle " << a.id[i];
+  }
+  EXPECT_EQ(straight.inserters()[0].inserted_mass(), second.inserters()[0].inserted_mass());
 }

@@ -209,7 +209,7 @@ TEST(MovingWalls, LiftedBoxCarriesItsContents) {
       Wall w;
       w.point = at;
       w.normal = n;
-      w.velocity = up;
+      w.motion.velocity = up;
       walls.push_back(w);
     }
   DemSettings s;

@@ -2,6 +2,7 @@
 
 #include "core/parallel_for.hpp"
 #include "dem/integrator.hpp"
+#include "dem/mesh_contact.hpp"
 
 namespace winnow {
 
@@ -98,6 +99,11 @@ void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& c
       t += ri * -cross(nrm, cf.tangential_force) + cf.rolling_torque;
     }
     wc.active[i] = active;
+    if (wc.mesh_slots) {
+      const MeshParticle mp{v.pos[i], v.vel[i], v.omega[i], ri, v.mass[i],
+                            c.pair_table + std::size_t(v.material[i]) * c.n_materials};
+      add_mesh_contacts(c.meshes, wc.mesh_slots + kMeshContactSlots * i, mp, c.settings, c.dt, f, t);
+    }
     v.force[i] = f;
     v.torque[i] = t;
     if (c.half_kick > 0.0) half_kick(v.vel[i], v.omega[i], f, t, v.mass[i], ri, c.half_kick);

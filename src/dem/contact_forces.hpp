@@ -5,6 +5,7 @@
 // not depend on the number of threads.
 #include "core/device_array.hpp"
 #include "dem/contact_law.hpp"
+#include "dem/mesh_walls.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/pair_properties.hpp"
 #include "dem/particles.hpp"
@@ -19,6 +20,7 @@ struct ForceContext {
   int n_materials;
   const Wall* walls;
   WallContactsView wall_contacts;
+  MeshWallsView meshes;  // used when wall_contacts.mesh_slots is set
   ContactSettings settings;
   Vec3 gravity;
   PeriodicBox periodic;

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "dem/contact_law.hpp"
+#include "dem/mesh_contact_slot.hpp"
 #include "dem/particles.hpp"
 
 namespace winnow {
@@ -25,6 +26,7 @@ struct WallContactsState {
   int n_walls = 0;
   std::vector<ContactHistory> history;
   std::vector<std::uint64_t> active;
+  std::vector<MeshContactSlot> mesh_slots;  // kMeshContactSlots per particle, or none without meshes
 };
 
 struct DemState {

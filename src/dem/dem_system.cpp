@@ -12,8 +12,8 @@ namespace winnow {
 
 DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, std::vector<Material> materials,
                      const std::vector<PairOverride>& overrides, const DemSettings& settings)
-    : settings_(settings), materials_(std::move(materials)), walls_(std::move(walls)),
-      list_(settings.skin, settings.periodic) {
+    : settings_(settings), materials_(std::move(materials)), walls_initial_(std::move(walls)),
+      walls_(walls_initial_), list_(settings.skin, settings.periodic, settings.neighbor_levels) {
   if (settings_.time_step <= 0.0) throw std::invalid_argument("DEM time step must be > 0");
   if (settings_.skin <= 0.0) throw std::invalid_argument("neighbour skin must be > 0");
   if (settings_.outlets.size() > 254) throw std::invalid_argument("at most 254 outlets are supported");
@@ -21,14 +21,20 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
   outlet_totals_.count.assign(settings_.outlets.size(), 0);
   outlet_totals_.mass.assign(settings_.outlets.size(), 0.0);
   pair_table_.assign(pair_table(materials_, overrides));
-  walls_device_.assign(walls_);
-  for (const Wall& w : walls_) walls_move_ = walls_move_ || norm2(w.velocity) > 0.0;
+  for (const Wall& w : walls_) walls_move_ = walls_move_ || w.motion.moves();
+  for (const TriangleMesh& m : settings_.meshes)
+    if (m.material < 0 || m.material >= int(materials_.size()))
+      throw std::invalid_argument(fmt::format("mesh \"{}\" uses material index {}, but there are {} materials",
+                                              m.name, m.material, materials_.size()));
+  if (!settings_.meshes.empty()) meshes_ = MeshWalls(settings_.meshes, largest_radius(particles));
+  settings_.meshes.clear();  // MeshWalls holds them now
+  place_walls(0.0);
   HostParticles wrapped = particles;
   for (Vec3& x : wrapped.pos) x = settings_.periodic.wrap(x);
   particles_.upload(wrapped);
   for (std::int64_t id : particles.id) next_id_ = std::max(next_id_, id + 1);
   for (const InsertionSpec& spec : settings_.insertions) inserters_.emplace_back(spec);
-  wall_contacts_.reset(particles.size(), int(walls_.size()));
+  wall_contacts_.reset(particles.size(), int(walls_.size()), !meshes_.empty());
   list_.rebuild(particles_, wall_contacts_);
   insert_due_particles();    // fills due at t = 0
   compute_forces(0.0, 0.0);  // F(t = 0) without advancing any spring
@@ -36,8 +42,22 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
 
 ForceContext DemSystem::context(double dt, double half_kick) {
   return ForceContext{pair_table_.data(), int(materials_.size()), walls_device_.data(), wall_contacts_.view(),
-                      settings_.contact,  settings_.gravity,      settings_.periodic,   dt,
-                      half_kick};
+                      meshes_.view(),     settings_.contact,      settings_.gravity,    settings_.periodic,
+                      dt,                 half_kick};
+}
+
+void DemSystem::place_walls(double t) {
+  for (std::size_t k = 0; k < walls_.size(); ++k) walls_[k] = place_wall(walls_initial_[k], t);
+  walls_device_.assign(walls_);
+  meshes_.place(t);
+}
+
+// The largest sphere there is or may be inserted: what the mesh bins allow for.
+double DemSystem::largest_radius(const HostParticles& particles) const {
+  double r = 0.0;
+  for (double ri : particles.radius) r = std::max(r, ri);
+  for (const InsertionSpec& spec : settings_.insertions) r = std::max(r, spec.size.max_radius());
+  return r;
 }
 
 void DemSystem::compute_forces(double dt_history, double half_kick) {
@@ -50,10 +70,8 @@ void DemSystem::step() {
   const double dt = settings_.time_step;
   if (!inserters_.empty()) insert_due_particles();
   kick_and_drift(particles_, dt, settings_.periodic);
-  if (walls_move_) {  // walls take their positions at t + dt with the particles
-    for (Wall& w : walls_) advance_wall(w, dt);
-    walls_device_.assign(walls_);
-  }
+  // Walls take their positions at t + dt with the particles.
+  if (walls_move_ || meshes_.any_moving()) place_walls(time_ + dt);
   if (!settings_.outlets.empty()) remove_outlet_particles();
   if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
   compute_forces(dt, 0.5 * dt);  // ends with the second half kick
@@ -90,7 +108,7 @@ bool DemSystem::insert_due_particles() {
   HostParticles added;
   for (Inserter& ins : inserters_) {
     if (!ins.due(time_)) continue;
-    const HostParticles batch = ins.insert(time_, current, next_id_, walls_);
+    const HostParticles batch = ins.insert(time_, current, next_id_, walls_, &meshes_);
     next_id_ += std::int64_t(batch.size());
     current.append(batch);  // later inserters must avoid these too
     added.append(batch);
@@ -158,12 +176,7 @@ void DemSystem::restore(const DemState& s) {
   next_id_ = s.next_id;
   if (s.wall_positions.size() != 3 * walls_.size())
     throw std::invalid_argument("the checkpoint's wall positions do not match the case's walls");
-  for (std::size_t k = 0; k < walls_.size(); ++k) {
-    walls_[k].point = s.wall_positions[3 * k];
-    walls_[k].lo = s.wall_positions[3 * k + 1];
-    walls_[k].hi = s.wall_positions[3 * k + 2];
-  }
-  walls_device_.assign(walls_);
+  place_walls(s.time);  // the pose is a function of time (rigid_motion.hpp)
   const std::size_t n = s.particles.size();
   outlet_totals_.count = s.outlet_count;
   outlet_totals_.mass = s.outlet_mass;

@@ -7,6 +7,7 @@
 #include "dem/diagnostics.hpp"
 #include "dem/insertion.hpp"
 #include "dem/material.hpp"
+#include "dem/mesh_walls.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/outlets.hpp"
 #include "dem/particles.hpp"
@@ -23,6 +24,8 @@ struct DemSettings {
   PeriodicBox periodic;    // none by default
   std::vector<Outlet> outlets;  // at most 254
   std::vector<InsertionSpec> insertions;
+  std::vector<TriangleMesh> meshes;  // triangle-mesh walls
+  int neighbor_levels = 0;  // neighbour-search grid levels at most; 0: from the sizes, 1: one level (bins of the largest size)
 };
 
 class DemSystem {
@@ -46,6 +49,7 @@ class DemSystem {
   const DemSettings& settings() const { return settings_; }
   const std::vector<Material>& materials() const { return materials_; }
   const std::vector<Wall>& walls() const { return walls_; }
+  const MeshWalls& meshes() const { return meshes_; }
   Particles& particles() { return particles_; }
   const NeighborList& neighbors() const { return list_; }
   const OutletTotals& outlet_totals() const { return outlet_totals_; }
@@ -68,13 +72,18 @@ class DemSystem {
   // Drops the particles flagged non-zero in flags_ (`count` of them).
   void remove_flagged(std::size_t count);
   void compute_forces(double dt_history, double half_kick);
+  // Puts the walls and meshes where their prescribed motion has them at t.
+  void place_walls(double t);
+  double largest_radius(const HostParticles& particles) const;
 
   DemSettings settings_;
   std::vector<Material> materials_;
+  std::vector<Wall> walls_initial_;  // at t = 0; walls_ is where they are now
   std::vector<Wall> walls_;
   DeviceArray<PairProperties> pair_table_;
   DeviceArray<Wall> walls_device_;
-  bool walls_move_ = false;  // some wall translates: positions updated every step
+  bool walls_move_ = false;  // some wall moves: positions updated every step
+  MeshWalls meshes_;
   DeviceArray<Outlet> outlets_device_;
   DeviceArray<std::uint8_t> flags_;  // outlets: 0 stays, k + 1 taken by outlet k
   OutletTotals outlet_totals_;

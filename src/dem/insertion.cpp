@@ -1,6 +1,8 @@
 #include "dem/insertion.hpp"
 
+#include <climits>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_map>
@@ -8,6 +10,11 @@
 namespace winnow {
 
 namespace {
+
+constexpr double pi = 3.14159265358979323846;
+// A sphere fed through a face sits this fraction of its radius further
+// downstream than tangent, so a wall in the face's plane is not touched.
+constexpr double face_clearance = 1e-6;
 
 // Spheres near the region, hashed into cells of the largest diameter, for
 // overlap tests of candidate positions.
@@ -53,68 +60,161 @@ bool touches_a_wall(const std::vector<Wall>& walls, Vec3 x, double r) {
   return false;
 }
 
+void check_face(InsertionSpec& s) {
+  InsertionFace& f = *s.face;
+  if (!(norm(f.normal) > 0.0)) throw std::invalid_argument("an insertion face needs a non-zero normal");
+  f.normal = (1.0 / norm(f.normal)) * f.normal;
+  const Vec3 u = f.axis_u - dot(f.axis_u, f.normal) * f.normal;
+  if (!(norm(u) > 1e-12 * norm(f.axis_u)))
+    throw std::invalid_argument("an insertion face's axis_u must not be parallel to its normal");
+  f.axis_u = (1.0 / norm(u)) * u;
+  const double r = s.size.max_radius();
+  if (!(f.half_u > r && f.half_v > r))
+    throw std::invalid_argument("an insertion face must be wider than the largest sphere diameter along both axes");
+  if (!(dot(s.velocity, f.normal) > 0.0))
+    throw std::invalid_argument("a feed through a face needs a velocity with a positive component along its normal");
+  if (s.count > 0 || !(s.rate > 0.0 || s.mass_rate > 0.0))
+    throw std::invalid_argument("a face feeds continuously: give a rate or a mass rate, not a count");
+}
+
 }  // namespace
 
 Inserter::Inserter(const InsertionSpec& spec) : spec_(spec), rng_(spec.seed) {
-  const double r = spec.radius;
-  if (!(r > 0.0) || !(spec.hi.x - spec.lo.x > 2 * r && spec.hi.y - spec.lo.y > 2 * r && spec.hi.z - spec.lo.z > 2 * r))
-    throw std::invalid_argument("an insertion region must be wider than one sphere diameter in every axis");
+  const double r = spec.size.max_radius();
+  if (!(spec.size.min_radius() > 0.0)) throw std::invalid_argument("an insertion needs spheres of a diameter > 0");
+  if (spec_.face)
+    check_face(spec_);
+  else if (!(spec.hi.x - spec.lo.x > 2 * r && spec.hi.y - spec.lo.y > 2 * r && spec.hi.z - spec.lo.z > 2 * r))
+    throw std::invalid_argument("an insertion region must be wider than the largest sphere diameter in every axis");
+  if (spec_.mass_rate > 0.0 && !(spec_.density > 0.0))
+    throw std::invalid_argument("a mass feed needs a density > 0");
+  if (spec_.mass_rate > 0.0 && !(spec_.rate > 0.0))
+    spec_.rate = spec_.mass_rate / (spec_.density * spec_.size.mean_volume());
+  next_radius_ = spec_.size.sample_radius(rng_);
+}
+
+bool Inserter::by_mass() const { return spec_.count <= 0 && spec_.mass_rate > 0.0 && !spec_.size.is_fixed(); }
+
+double Inserter::requested_mass(double t) const {
+  return spec_.mass_rate * std::fmax(0.0, std::fmin(t, spec_.end) - spec_.start);
+}
+
+// As HostParticles::add computes it.
+double Inserter::sphere_mass(double r) const { return spec_.density * 4.0 / 3.0 * pi * r * r * r; }
+
+bool Inserter::due(double t) const {
+  if (!by_mass()) return target(t) > inserted_;
+  return t >= spec_.start && inserted_mass_ + sphere_mass(next_radius_) <= requested_mass(t);
 }
 
 long Inserter::target(double t) const {
   if (t < spec_.start) return 0;
   if (spec_.count > 0) return spec_.count;
+  if (by_mass()) {
+    if (!due(t)) return inserted_;
+    const double owed = requested_mass(t) - inserted_mass_ - sphere_mass(next_radius_);
+    return inserted_ + 1 + long(std::floor(owed / (spec_.density * spec_.size.mean_volume())));
+  }
   const double active = std::fmin(t, spec_.end) - spec_.start;
   return long(std::floor(spec_.rate * active + 1e-9));
 }
 
+// Centres are drawn from a box (regions) or a rectangle (faces); this box
+// holds every centre that can be drawn.
+void Inserter::placement_box(Vec3& lo, Vec3& hi) const {
+  if (!spec_.face) {
+    lo = spec_.lo;
+    hi = spec_.hi;
+    return;
+  }
+  const InsertionFace& f = *spec_.face;
+  const Vec3 v = cross(f.normal, f.axis_u), deep = (spec_.size.max_radius() * (1.0 + face_clearance)) * f.normal;
+  lo = hi = f.center;
+  for (double su : {-1.0, 1.0})
+    for (double sv : {-1.0, 1.0})
+      for (double sn : {0.0, 1.0}) {
+        const Vec3 c = f.center + (su * f.half_u) * f.axis_u + (sv * f.half_v) * v + sn * deep;
+        lo = {std::fmin(lo.x, c.x), std::fmin(lo.y, c.y), std::fmin(lo.z, c.z)};
+        hi = {std::fmax(hi.x, c.x), std::fmax(hi.y, c.y), std::fmax(hi.z, c.z)};
+      }
+}
+
+// Region positions use std::uniform_real_distribution as they always have
+// (so fixed-size fills reproduce earlier runs); faces use uniform_01.
+Vec3 Inserter::draw_centre(double r) {
+  const double m = spec_.size.max_radius();
+  if (!spec_.face) {
+    std::uniform_real_distribution<double> ux(spec_.lo.x + m, spec_.hi.x - m), uy(spec_.lo.y + m, spec_.hi.y - m),
+        uz(spec_.lo.z + m, spec_.hi.z - m);
+    return Vec3{ux(rng_), uy(rng_), uz(rng_)};
+  }
+  const InsertionFace& f = *spec_.face;
+  const double a = (2.0 * uniform_01(rng_) - 1.0) * (f.half_u - m);
+  const double b = (2.0 * uniform_01(rng_) - 1.0) * (f.half_v - m);
+  return f.center + a * f.axis_u + b * cross(f.normal, f.axis_u) + (r * (1.0 + face_clearance)) * f.normal;
+}
+
 HostParticles Inserter::insert(double t, const HostParticles& existing, std::int64_t next_id,
-                               const std::vector<Wall>& walls, int attempts) {
+                               const std::vector<Wall>& walls, const MeshWalls* meshes, int attempts) {
   HostParticles out;
-  const long want = target(t) - inserted_;
-  if (want <= 0) return out;
-  double largest = spec_.radius;
+  if (!due(t)) return out;
+  double largest = spec_.size.max_radius();
   for (double r : existing.radius) largest = std::fmax(largest, r);
-  // The grid holds whatever could touch a sphere placed in the region. Keys
-  // hash cell coordinates, so a collision only costs extra distance tests.
+  // The grid holds whatever could touch a sphere placed here. Keys hash
+  // cell coordinates, so a collision only costs extra distance tests.
   OverlapGrid grid(2.0 * largest);
-  const double reach = spec_.radius + largest;
+  const double reach = spec_.size.max_radius() + largest;
+  Vec3 lo, hi;
+  placement_box(lo, hi);
   for (std::size_t i = 0; i < existing.size(); ++i) {
     const Vec3 x = existing.pos[i];
-    if (x.x < spec_.lo.x - reach || x.x > spec_.hi.x + reach || x.y < spec_.lo.y - reach ||
-        x.y > spec_.hi.y + reach || x.z < spec_.lo.z - reach || x.z > spec_.hi.z + reach)
+    if (x.x < lo.x - reach || x.x > hi.x + reach || x.y < lo.y - reach || x.y > hi.y + reach ||
+        x.z < lo.z - reach || x.z > hi.z + reach)
       continue;
     grid.add(x, existing.radius[i]);
   }
-  const double r = spec_.radius;
-  std::uniform_real_distribution<double> ux(spec_.lo.x + r, spec_.hi.x - r), uy(spec_.lo.y + r, spec_.hi.y - r),
-      uz(spec_.lo.z + r, spec_.hi.z - r);
-  // A sphere that finds no spot is skipped; ten such in a row mean the
-  // region is full for now.
-  for (long k = 0, misses = 0; k < want && misses < 10; ++k) {
-    bool placed = false;
-    for (int a = 0; a < attempts && !placed; ++a) {
-      const Vec3 x{ux(rng_), uy(rng_), uz(rng_)};
-      if (!grid.free(x, r) || touches_a_wall(walls, x, r)) continue;
-      grid.add(x, r);
-      out.add(x, spec_.velocity, r, spec_.density, spec_.material, next_id++);
-      placed = true;
+  auto find_spot = [&](double r, Vec3& x) {
+    for (int a = 0; a < attempts; ++a) {
+      x = draw_centre(r);
+      if (grid.free(x, r) && !touches_a_wall(walls, x, r) && !(meshes && meshes->touches(x, r))) return true;
     }
-    misses = placed ? 0 : misses + 1;
+    return false;
+  };
+  // A sphere that finds no spot waits (with its size) for a later call; ten
+  // such in a row mean the region is full for now. A count is bounded by
+  // the spheres owed, a mass by due().
+  const long budget = by_mass() ? LONG_MAX : target(t) - inserted_;
+  for (long k = 0, misses = 0; k < budget && misses < 10 && due(t); ++k) {
+    const double r = next_radius_;
+    Vec3 x;
+    if (!find_spot(r, x)) {
+      ++misses;
+      continue;
+    }
+    misses = 0;
+    grid.add(x, r);
+    out.add(x, spec_.velocity, r, spec_.density, spec_.material, next_id++);
+    ++inserted_;
+    inserted_mass_ += out.mass.back();
+    next_radius_ = spec_.size.sample_radius(rng_);
   }
-  inserted_ += long(out.size());
   return out;
 }
 
 std::string Inserter::state() const {
   std::ostringstream s;
-  s << inserted_ << ' ' << rng_;
+  s << inserted_ << ' ' << rng_ << ' ' << std::setprecision(17) << inserted_mass_ << ' ' << next_radius_;
   return s.str();
 }
 
 void Inserter::set_state(const std::string& text) {
   std::istringstream s(text);
   if (!(s >> inserted_ >> rng_)) throw std::invalid_argument("unreadable insertion state");
+  if (s >> inserted_mass_ >> next_radius_) return;
+  // Written before size distributions existed: one size, none drawn ahead.
+  if (!spec_.size.is_fixed()) throw std::invalid_argument("the insertion state predates size distributions");
+  next_radius_ = spec_.size.min_radius();
+  inserted_mass_ = double(inserted_) * sphere_mass(next_radius_);
 }
 
 }  // namespace winnow

@@ -335,7 +335,7 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   const std::size_t n_keep = n - removed;
   if (n_keep == 0) {
     p.truncate(0);
-    walls.reset(0, walls.n_walls());
+    walls.clear();
     row_start.resize(1);
     row_start.fill_zero();
     reverse_start = row_start;

@@ -5,6 +5,7 @@
 // law with the wall as a partner of infinite radius and mass.
 #include "core/hd.hpp"
 #include "core/vec3.hpp"
+#include "dem/rigid_motion.hpp"
 
 namespace winnow {
 
@@ -22,27 +23,34 @@ struct Wall {
   // (0 = infinite; an open tube, the rims do not touch), particles inside or out.
   double radius = 0.0, half_length = 0.0;
   bool inside = true;
-  // Prescribed motion: the wall translates at `velocity` (its position moves
-  // each step); a cylinder also spins at `spin` rad/s about its axis, which
-  // moves its surface but not its shape (a rotating drum).
-  Vec3 velocity;
-  double spin = 0.0;
+  // Prescribed motion (rigid_motion.hpp): translation and rotation about an
+  // axis through motion.pivot. The geometry above is where the wall is now;
+  // place_wall() computes it from the wall at t = 0. A cylinder turning about
+  // its own axis (a rotating drum) keeps its shape; only its surface moves.
+  RigidMotion motion;
+  Vec3 pivot_now;  // motion.pivot at the current time
 };
 
 // Velocity of the wall's surface at point q, and its angular velocity.
 WINNOW_HD_INLINE Vec3 wall_surface_velocity(const Wall& w, Vec3 q) {
-  if (w.kind == WallKind::cylinder && w.spin != 0.0) return w.velocity + w.spin * cross(w.normal, q - w.point);
-  return w.velocity;
+  return rigid_velocity(w.motion.velocity, w.motion.omega, w.pivot_now, q);
 }
-WINNOW_HD_INLINE Vec3 wall_angular_velocity(const Wall& w) {
-  return w.kind == WallKind::cylinder ? w.spin * w.normal : Vec3{};
-}
+WINNOW_HD_INLINE Vec3 wall_angular_velocity(const Wall& w) { return w.motion.omega; }
 
-// Moves a translating wall by dt.
-inline void advance_wall(Wall& w, double dt) {
-  w.point += dt * w.velocity;
-  w.lo += dt * w.velocity;
-  w.hi += dt * w.velocity;
+// The wall `initial` (its geometry at t = 0) at time t. Solid boxes are
+// axis-aligned and may only translate (the case reader refuses rotation).
+inline Wall place_wall(const Wall& initial, double t) {
+  Wall w = initial;
+  const Pose pose = pose_at(initial.motion, t);
+  w.pivot_now = pose.pivot;
+  w.point = pose.to_world(initial.point);
+  w.normal = pose.rotation * initial.normal;
+  w.axis_u = pose.rotation * initial.axis_u;
+  w.axis_v = pose.rotation * initial.axis_v;
+  const Vec3 shift = pose.pivot - pose.pivot0;
+  w.lo = initial.lo + shift;
+  w.hi = initial.hi + shift;
+  return w;
 }
 
 // Sphere against a cylinder's mantle, treated like a plane at the contact

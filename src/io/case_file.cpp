@@ -7,6 +7,7 @@
 #include <random>
 
 #include "dem/time_step.hpp"
+#include "io/stl_reader.hpp"
 #include "io/toml_reader.hpp"
 
 namespace winnow {
@@ -77,7 +78,7 @@ void read_pairs(TableReader& top, DemCase& c, const MaterialIndex& index) {
   }
 }
 
-void add_box_planes(DemCase& c, Vec3 lo, Vec3 hi, int material, Vec3 velocity) {
+void add_box_planes(DemCase& c, Vec3 lo, Vec3 hi, int material, const RigidMotion& motion) {
   const Vec3 normals[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   for (int d = 0; d < 3; ++d)
     for (const Vec3& p : {lo, hi}) {
@@ -86,9 +87,16 @@ void add_box_planes(DemCase& c, Vec3 lo, Vec3 hi, int material, Vec3 velocity) {
       w.material = material;
       w.point = p;
       w.normal = normals[d];
-      w.velocity = velocity;
+      w.motion = motion;
       c.walls.push_back(w);
     }
+}
+
+// Optional rotation of a wall or mesh: angular velocity (rad/s, a vector)
+// about an axis through `pivot` (default: the given point).
+void read_rotation(TableReader& r, RigidMotion& motion, Vec3 default_pivot) {
+  motion.omega = r.vec3("angular_velocity", Vec3{});
+  motion.pivot = r.vec3("pivot", default_pivot);
 }
 
 void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
@@ -100,11 +108,12 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
     const int material = material_ref(r, index);
     Wall w;
     w.material = material;
-    w.velocity = r.vec3("velocity", Vec3{});
+    w.motion.velocity = r.vec3("velocity", Vec3{});
     if (type == "plane") {
       w.kind = WallKind::plane;
       w.point = r.vec3("point");
       w.normal = unit(r, "normal");
+      read_rotation(r, w.motion, w.point);
       c.walls.push_back(w);
     } else if (type == "cylinder") {
       w.kind = WallKind::cylinder;
@@ -113,7 +122,8 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
       w.radius = r.number("radius", std::nullopt, positive());
       w.half_length = 0.5 * r.number("length", 0.0, non_negative());
       w.inside = r.choice("side", {"inside", "outside"}, std::string("inside")) == "inside";
-      w.spin = r.number("angular_velocity", 0.0);
+      w.motion.omega = r.number("angular_velocity", 0.0) * w.normal;  // about its own axis
+      w.motion.pivot = w.point;
       c.walls.push_back(w);
     } else if (type == "rectangle") {
       w.kind = WallKind::bounded_plane;
@@ -126,13 +136,17 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
       w.axis_v = cross(w.normal, w.axis_u);
       w.half_u = 0.5 * r.number("length_u", std::nullopt, positive());
       w.half_v = 0.5 * r.number("length_v", std::nullopt, positive());
+      read_rotation(r, w.motion, w.point);
       c.walls.push_back(w);
     } else {
       const Vec3 lo = r.vec3("min"), hi = r.vec3("max");
       if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z)) r.fail("max", "must exceed min in every axis");
       if (type == "box") {
-        add_box_planes(c, lo, hi, material, w.velocity);
+        read_rotation(r, w.motion, 0.5 * (lo + hi));
+        add_box_planes(c, lo, hi, material, w.motion);
       } else {
+        if (r.has("angular_velocity"))
+          r.fail("angular_velocity", "a solid_box stays axis-aligned and may only translate; use a [[mesh]] to rotate one");
         w.kind = WallKind::box_obstacle;
         w.lo = lo;
         w.hi = hi;
@@ -140,6 +154,38 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
       }
     }
     r.finish();
+  }
+}
+
+void read_meshes(TableReader& top, DemCase& c, const MaterialIndex& index) {
+  const toml::array* list = top.table_array("mesh");
+  if (!list) return;
+  const std::filesystem::path case_dir = std::filesystem::path(c.file).parent_path();
+  for (std::size_t k = 0; k < list->size(); ++k) {
+    TableReader r(*list->get(k)->as_table(), c.file, fmt::format("[[mesh]] #{}", k + 1));
+    const std::string file = r.string("file");
+    const std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : case_dir / file;
+    TriangleMesh mesh;
+    mesh.name = r.string("name", std::filesystem::path(file).stem().string());
+    if (mesh.name.empty() || mesh.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") != std::string::npos)
+      r.fail("name", fmt::format("\"{}\" must be non-empty letters, digits, '_', '-' or '.' (it names output files)", mesh.name));
+    mesh.material = material_ref(r, index);
+    StlTransform t;
+    const double s = r.number("scale", 1.0, positive());
+    t.scale = {s, s, s};
+    t.rotation_degrees = r.number("rotate_degrees", 0.0);
+    t.rotation_axis = r.has("rotate_axis") ? unit(r, "rotate_axis") : Vec3{0, 0, 1};
+    t.translation = r.vec3("translate", Vec3{});
+    mesh.motion.velocity = r.vec3("velocity", Vec3{});
+    read_rotation(r, mesh.motion, Vec3{});
+    if (mesh.motion.rotates() && !r.has("pivot")) r.fail("angular_velocity", "a rotating mesh needs a 'pivot' on its axis");
+    r.finish();
+    try {
+      mesh.vertices = read_stl(path.string(), t);
+    } catch (const StlError& e) {
+      r.fail("file", e.what());
+    }
+    c.settings.meshes.push_back(std::move(mesh));
   }
 }
 
@@ -206,6 +252,83 @@ void read_particle_lists(TableReader& top, DemCase& c, const MaterialIndex& inde
   }
 }
 
+SizeBasis read_basis(TableReader& r) {
+  return r.choice("by", {"number", "mass"}, std::nullopt) == "mass" ? SizeBasis::mass : SizeBasis::number;
+}
+
+// `radius` or `diameter` for one size, or a `size = { distribution = ... }`
+// table. The distribution's own checks name the key they refuse.
+SizeDistribution read_size(TableReader& r) {
+  if (r.has("radius") + r.has("diameter") + r.has("size") != 1)
+    r.fail_here("give exactly one of 'radius', 'diameter' or 'size'");
+  if (!r.has("size")) return SizeDistribution::fixed(2.0 * read_radius(r));
+  TableReader t(*r.table("size"), r.file(), r.where() + " size");
+  const std::string kind = t.choice("distribution", {"discrete", "uniform", "lognormal"}, std::nullopt);
+  const SizeBasis by = read_basis(t);
+  try {
+    SizeDistribution d;
+    if (kind == "discrete") {
+      const std::vector<double> diameters = t.number_list("diameters");
+      d = SizeDistribution::discrete(diameters, t.number_list("fractions"), by);
+    } else if (kind == "uniform") {
+      const double lo = t.number("min", std::nullopt, positive());
+      d = SizeDistribution::uniform(lo, t.number("max", std::nullopt, positive()), by);
+    } else {
+      const double d50 = t.number("d50", std::nullopt, positive()), sigma_g = t.number("sigma_g");
+      const double lo = t.number("min", std::nullopt, positive());
+      d = SizeDistribution::lognormal(d50, sigma_g, lo, t.number("max", std::nullopt, positive()), by);
+    }
+    t.finish();
+    return d;
+  } catch (const SizeDistributionError& e) {
+    t.fail(e.parameter().c_str(), e.reason());
+  }
+}
+
+// A rectangle the spheres enter through, given like a "rectangle" wall.
+InsertionFace read_face(TableReader& r, double largest_radius) {
+  TableReader t(*r.table("face"), r.file(), r.where() + " face");
+  InsertionFace f;
+  f.center = t.vec3("center");
+  f.normal = unit(t, "normal");
+  const Vec3 u = t.vec3("u");
+  const Vec3 in_plane = u - dot(u, f.normal) * f.normal;
+  if (!(norm(in_plane) > 1e-12 * norm(u))) t.fail("u", "must not be parallel to the normal");
+  f.axis_u = (1.0 / norm(in_plane)) * in_plane;
+  auto half_side = [&](const char* key) {
+    const double half = 0.5 * t.number(key, std::nullopt, positive());
+    if (!(half > largest_radius))
+      t.fail(key, fmt::format("must exceed the largest sphere diameter, {} m", 2.0 * largest_radius));
+    return half;
+  };
+  f.half_u = half_side("length_u");
+  f.half_v = half_side("length_v");
+  t.finish();
+  return f;
+}
+
+// The region or face of an insertion; a face needs a velocity through it.
+void read_insertion_place(TableReader& r, InsertionSpec& s) {
+  const double largest = s.size.max_radius();
+  if (r.has("face") == (r.has("min") || r.has("max")))
+    r.fail_here("give either a region ('min' and 'max') or a 'face'");
+  s.velocity = r.vec3("velocity", Vec3{});
+  if (r.has("face")) {
+    s.face = read_face(r, largest);
+    const double through = dot(s.velocity, s.face->normal);
+    if (!(through > 0.0))
+      r.fail("velocity", fmt::format("must have a positive component along the face normal (it has {} m/s)", through));
+    for (const char* once : {"count", "solid_fraction"})
+      if (r.has(once)) r.fail(once, "a face feeds continuously: give rate or mass_rate");
+    return;
+  }
+  s.lo = r.vec3("min");
+  s.hi = r.vec3("max");
+  for (double width : {s.hi.x - s.lo.x, s.hi.y - s.lo.y, s.hi.z - s.lo.z})
+    if (!(width > 2.0 * largest))
+      r.fail("max", "the region must be wider than the largest sphere diameter in every axis");
+}
+
 void read_insertions(TableReader& top, DemCase& c, const MaterialIndex& index) {
   const toml::array* list = top.table_array("insertion");
   if (!list) return;
@@ -214,12 +337,8 @@ void read_insertions(TableReader& top, DemCase& c, const MaterialIndex& index) {
     InsertionSpec s;
     s.material = material_ref(r, index);
     s.density = c.materials[std::size_t(s.material)].density;
-    s.radius = read_radius(r);
-    s.lo = r.vec3("min");
-    s.hi = r.vec3("max");
-    for (double width : {s.hi.x - s.lo.x, s.hi.y - s.lo.y, s.hi.z - s.lo.z})
-      if (!(width > 2.0 * s.radius)) r.fail("max", "the region must be wider than one sphere diameter in every axis");
-    s.velocity = r.vec3("velocity", Vec3{});
+    s.size = read_size(r);
+    read_insertion_place(r, s);
     s.start = r.number("start", 0.0, non_negative());
     s.end = r.number("end", 1e300, positive());
     s.seed = std::uint64_t(r.integer("seed", long(k + 1), 0));
@@ -227,8 +346,8 @@ void read_insertions(TableReader& top, DemCase& c, const MaterialIndex& index) {
     int given = 0;
     for (const char* m : modes) given += r.has(m);
     if (given != 1) r.fail_here("give exactly one of count, solid_fraction (fill once at start), rate or mass_rate");
-    const double pi = 3.14159265358979323846;
-    const double volume = 4.0 / 3.0 * pi * s.radius * s.radius * s.radius;
+    // Mean sphere volume by number: solid fraction and mass rate to counts.
+    const double volume = s.size.mean_volume();
     if (r.has("count")) s.count = r.integer("count", std::nullopt, 1);
     if (r.has("solid_fraction")) {
       const double f = r.number("solid_fraction", std::nullopt, in_range(1e-6, 0.5));
@@ -237,7 +356,10 @@ void read_insertions(TableReader& top, DemCase& c, const MaterialIndex& index) {
       if (s.count < 1) r.fail("solid_fraction", "gives less than one sphere in this region");
     }
     if (r.has("rate")) s.rate = r.number("rate", std::nullopt, positive());
-    if (r.has("mass_rate")) s.rate = r.number("mass_rate", std::nullopt, positive()) / (s.density * volume);
+    if (r.has("mass_rate")) {
+      s.mass_rate = r.number("mass_rate", std::nullopt, positive());
+      s.rate = s.mass_rate / (s.density * volume);  // the mean; the inserter meters the mass itself
+    }
     r.finish();
     c.settings.insertions.push_back(s);
   }
@@ -364,6 +486,7 @@ DemCase read_dem_case(const std::string& path) {
   read_pairs(top, c, index);
   read_contact(top, c);
   read_walls(top, c, index);
+  read_meshes(top, c, index);
   read_outlets(top, c);
   read_particle_lists(top, c, index);
   read_lattices(top, c, index);
@@ -372,15 +495,16 @@ DemCase read_dem_case(const std::string& path) {
     top.fail_here("no particles: add a [[particles]], [[lattice]] or [[insertion]] table");
   double largest = 0.0;
   for (double r : c.particles.radius) largest = std::fmax(largest, 2.0 * r);
-  for (const InsertionSpec& s : c.settings.insertions) largest = std::fmax(largest, 2.0 * s.radius);
+  for (const InsertionSpec& s : c.settings.insertions) largest = std::fmax(largest, 2.0 * s.size.max_radius());
   read_neighbor(top, c, largest);
   read_domain(top, c);
   read_output(top, c);
   top.finish();
 
   c.rayleigh_time = smallest_rayleigh_time(c.particles, c.materials);
-  for (const InsertionSpec& s : c.settings.insertions)
-    c.rayleigh_time = std::fmin(c.rayleigh_time, rayleigh_time(c.materials[std::size_t(s.material)], s.radius));
+  for (const InsertionSpec& s : c.settings.insertions)  // T_R grows with R: the smallest sphere sets it
+    c.rayleigh_time =
+        std::fmin(c.rayleigh_time, rayleigh_time(c.materials[std::size_t(s.material)], s.size.min_radius()));
   try {
     c.settings.time_step = choose_time_step(user_dt, fraction, c.rayleigh_time);
   } catch (const std::invalid_argument& e) {

@@ -77,7 +77,7 @@ class Reader {
       std::memcpy(&sec.element_size, base + at + tag_bytes, 8);
       std::memcpy(&sec.count, base + at + tag_bytes + 8, 8);
       at += tag_bytes + 16;
-      if (sec.element_size == 0 || sec.element_size > 64 || sec.count > (end - at) / sec.element_size)
+      if (sec.element_size == 0 || sec.element_size > 256 || sec.count > (end - at) / sec.element_size)
         fail(truncated(s));
       sec.data = base + at;
       at += sec.element_size * sec.count;
@@ -124,6 +124,8 @@ std::uint64_t fnv1a64(const unsigned char* data, std::size_t n) {
   return h;
 }
 
+static_assert(sizeof(MeshContactSlot) == 80, "docs/checkpoint-format.md documents an 80-byte mesh slot");
+
 void write_checkpoint(const std::string& path, const DemState& s) {
   Writer w;
   w.section("meta.f64", std::vector<double>{s.time, s.time_step});
@@ -155,6 +157,7 @@ void write_checkpoint(const std::string& path, const DemState& s) {
   w.section("nl.touching", l.touching);
   w.section("w.history", s.walls.history);
   w.section("w.active", s.walls.active);
+  w.section("w.mesh_slots", s.walls.mesh_slots);
   w.section("out.count", std::vector<std::int64_t>(s.outlet_count.begin(), s.outlet_count.end()));
   w.section("out.mass", s.outlet_mass);
   w.section("w.positions", s.wall_positions);
@@ -214,6 +217,7 @@ DemState read_checkpoint(const std::string& path) {
   l.touching = r.get<std::uint8_t>("nl.touching");
   s.walls.history = r.get<ContactHistory>("w.history");
   s.walls.active = r.get<std::uint64_t>("w.active");
+  s.walls.mesh_slots = r.get<MeshContactSlot>("w.mesh_slots");
   const std::vector<std::int64_t> taken = r.get<std::int64_t>("out.count");
   s.outlet_count.assign(taken.begin(), taken.end());
   s.outlet_mass = r.get<double>("out.mass");

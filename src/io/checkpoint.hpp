@@ -10,7 +10,7 @@
 
 namespace winnow {
 
-constexpr unsigned checkpoint_format_version = 1;
+constexpr unsigned checkpoint_format_version = 2;  // 2: mesh-contact slots
 
 class CheckpointError : public std::runtime_error {
  public:

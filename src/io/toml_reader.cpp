@@ -187,6 +187,25 @@ std::vector<std::string> TableReader::string_list(const char* key) {
   return out;
 }
 
+std::vector<double> TableReader::number_list(const char* key) {
+  const toml::node* n = node(key);
+  if (!n) fail_here(fmt::format("missing required key '{}'", key));
+  const toml::array* a = n->as_array();
+  if (!a) fail(key, "must be an array of numbers");
+  std::vector<double> out;
+  for (std::size_t k = 0; k < a->size(); ++k) {
+    const toml::node& e = *a->get(k);
+    if (auto d = e.value_exact<double>())
+      out.push_back(*d);
+    else if (auto i = e.value_exact<int64_t>())
+      out.push_back(double(*i));
+    else
+      fail(key, fmt::format("entry {} must be a number", k + 1));
+    if (!std::isfinite(out.back())) fail(key, fmt::format("entry {} must be finite", k + 1));
+  }
+  return out;
+}
+
 const toml::table* TableReader::table(const char* key) {
   const toml::node* n = node(key);
   if (!n) return nullptr;

@@ -42,6 +42,7 @@ class TableReader {
   std::array<long, 3> int3(const char* key, long min_value);
   std::vector<Vec3> vec3_list(const char* key);
   std::vector<std::string> string_list(const char* key);
+  std::vector<double> number_list(const char* key);  // finite numbers
   // A sub-table or array of tables; nullptr if absent.
   const toml::table* table(const char* key);
   const toml::array* table_array(const char* key);

@@ -31,6 +31,44 @@ std::string header_entry(const AppendedArray& a, std::uint64_t offset) {
       a.name, a.components, offset);
 }
 
+// One PolyData piece of n points whose cells are all `cells` ("Verts" for
+// particles, "Polys" for triangles), appended raw binary.
+void write_polydata(const std::string& path, std::size_t n, const char* cells,
+                    const std::vector<AppendedArray>& point_data, const AppendedArray& points,
+                    const AppendedArray& conn, const AppendedArray& offs) {
+  const std::size_t n_cells = offs.bytes.size() / sizeof(std::int64_t);
+  const bool verts = std::string(cells) == "Verts";
+  std::string xml;
+  std::string blob;
+  auto add = [&](const AppendedArray& a) {
+    xml += header_entry(a, blob.size());
+    const std::uint64_t len = a.bytes.size();
+    blob.append(reinterpret_cast<const char*>(&len), sizeof(len));
+    blob += a.bytes;
+  };
+  xml += "<?xml version=\"1.0\"?>\n";
+  xml += "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
+  xml += "<PolyData>\n";
+  xml += fmt::format(
+      "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" "
+      "NumberOfPolys=\"{}\">\n",
+      n, verts ? n_cells : 0, verts ? 0 : n_cells);
+  if (!point_data.empty()) {
+    xml += "<PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
+    for (const AppendedArray& a : point_data) add(a);
+    xml += "</PointData>\n";
+  }
+  xml += "<Points>\n";
+  add(points);
+  xml += fmt::format("</Points>\n<{}>\n", cells);
+  add(conn);
+  add(offs);
+  xml += fmt::format("</{}>\n</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_", cells);
+  xml += blob;
+  xml += "\n</AppendedData>\n</VTKFile>\n";
+  write_file_atomically(path, xml, Durability::buffered);
+}
+
 }  // namespace
 
 
@@ -52,33 +90,18 @@ void write_particles_vtp(const std::string& path, const HostParticles& p) {
   const AppendedArray points = make_array("position", "Float64", 3, p.pos.data(), n);
   const AppendedArray conn = make_array("connectivity", "Int64", 1, connectivity.data(), n);
   const AppendedArray offs = make_array("offsets", "Int64", 1, offsets.data(), n);
+  write_polydata(path, n, "Verts", point_data, points, conn, offs);
+}
 
-  std::string xml;
-  std::string blob;
-  auto add = [&](const AppendedArray& a) {
-    xml += header_entry(a, blob.size());
-    const std::uint64_t len = a.bytes.size();
-    blob.append(reinterpret_cast<const char*>(&len), sizeof(len));
-    blob += a.bytes;
-  };
-  xml += "<?xml version=\"1.0\"?>\n";
-  xml += "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
-  xml += "<PolyData>\n";
-  xml += fmt::format(
-      "<Piece NumberOfPoints=\"{}\" NumberOfVerts=\"{}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" "
-      "NumberOfPolys=\"0\">\n",
-      n, n);
-  xml += "<PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
-  for (const AppendedArray& a : point_data) add(a);
-  xml += "</PointData>\n<Points>\n";
-  add(points);
-  xml += "</Points>\n<Verts>\n";
-  add(conn);
-  add(offs);
-  xml += "</Verts>\n</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_";
-  xml += blob;
-  xml += "\n</AppendedData>\n</VTKFile>\n";
-  write_file_atomically(path, xml, Durability::buffered);
+void write_triangles_vtp(const std::string& path, const std::vector<Vec3>& vertices) {
+  const std::size_t n = vertices.size(), cells = n / 3;
+  std::vector<std::int64_t> connectivity(n), offsets(cells);
+  for (std::size_t k = 0; k < n; ++k) connectivity[k] = std::int64_t(k);
+  for (std::size_t c = 0; c < cells; ++c) offsets[c] = std::int64_t(3 * (c + 1));
+  const AppendedArray points = make_array("position", "Float64", 3, vertices.data(), n);
+  const AppendedArray conn = make_array("connectivity", "Int64", 1, connectivity.data(), n);
+  const AppendedArray offs = make_array("offsets", "Int64", 1, offsets.data(), cells);
+  write_polydata(path, n, "Polys", {}, points, conn, offs);
 }
 
 int PvdSeries::keep_existing_before(double time) {

@@ -9,6 +9,8 @@
 namespace winnow {
 
 void write_particles_vtp(const std::string& path, const HostParticles& p);
+// Triangles (three vertices each) as PolyData polygons: mesh walls.
+void write_triangles_vtp(const std::string& path, const std::vector<Vec3>& vertices);
 
 // A .pvd time series, rewritten (atomically) each time a frame is added.
 class PvdSeries {
