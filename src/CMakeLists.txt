@@ -7,7 +7,10 @@ set(WINNOW_KERNEL_FILES
   dem/integrator.cpp
   dem/diagnostics.cpp
   dem/wall_contacts.cpp
-  dem/outlet_removal.cpp)
+  dem/outlet_removal.cpp
+  coupling/fluid_force.cpp
+  coupling/particle_bins.cpp
+  coupling/particle_void_fraction.cpp)
 winnow_kernel_sources(${WINNOW_KERNEL_FILES})
 
 add_library(winnow_dem STATIC
@@ -17,6 +20,9 @@ add_library(winnow_dem STATIC
   dem/size_distribution.cpp
   dem/time_step.cpp
   dem/mesh_walls.cpp
+  coupling/cell_locator.cpp
+  coupling/fluid_field.cpp
+  coupling/fluid_coupling.cpp
   dem/dem_system.cpp)
 target_include_directories(winnow_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_dem PUBLIC OpenMP::OpenMP_CXX fmt::fmt)

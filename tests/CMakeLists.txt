@@ -13,7 +13,11 @@ add_executable(winnow_tests
   test_insertion.cpp
   test_mesh_walls.cpp
   test_size_distribution.cpp
-  test_cases.cpp)
+  test_cell_locator.cpp
+  test_fluid_coupling.cpp
+  test_cases.cpp
+  test_drag_law.cpp
+  test_void_fraction.cpp)
 target_link_libraries(winnow_tests PRIVATE winnow_io GTest::gtest_main)
 target_compile_definitions(winnow_tests PRIVATE WINNOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 winnow_target_defaults(winnow_tests)

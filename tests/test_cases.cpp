@@ -92,7 +92,9 @@ TEST(Cases, ConicalMeshHopperDischargesAtTheBeverlooRate) {
   const double tan30 = std::tan(30.0 * M_PI / 180.0);
   for (const Vec3& x : s.particles.pos) {
     const double rho = std::hypot(x.x, x.y);
-    if (x.z > 0.0) EXPECT_LT(rho, std::fmin(0.012 + x.z * tan30, 0.030)) << "a sphere crossed the mesh";
+    if (x.z > 0.0) {
+      EXPECT_LT(rho, std::fmin(0.012 + x.z * tan30, 0.030)) << "a sphere crossed the mesh";
+    }
   }
 }
 

@@ -74,9 +74,20 @@ void DemSystem::step() {
   if (walls_move_ || meshes_.any_moving()) place_walls(time_ + dt);
   if (!settings_.outlets.empty()) remove_outlet_particles();
   if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
+  if (force_hook_) force_hook_();
   compute_forces(dt, 0.5 * dt);  // ends with the second half kick
   time_ += dt;
   ++steps_;
+}
+
+void DemSystem::recompute_forces() {
+  if (force_hook_) force_hook_();
+  compute_forces(0.0, 0.0);
+}
+
+void DemSystem::set_time_step(double dt) {
+  if (!(dt > 0.0)) throw std::invalid_argument("DEM time step must be > 0");
+  settings_.time_step = dt;
 }
 
 void DemSystem::run(long steps) {

@@ -1,6 +1,7 @@
 #pragma once
 // The DEM solver: particles, walls, materials, neighbour list and the
 // velocity-Verlet step that ties the kernels together.
+#include <functional>
 #include <vector>
 
 #include "dem/contact_forces.hpp"
@@ -35,6 +36,17 @@ class DemSystem {
   // One velocity-Verlet step of length time_step().
   void step();
   void run(long steps);
+  // Called every step once the particles have moved and the neighbour list
+  // is current, before the forces are summed: where a coupling sets the
+  // particles' external forces (their order may have changed since the
+  // last call). Empty: none.
+  void set_force_hook(std::function<void()> hook) { force_hook_ = std::move(hook); }
+  // Re-evaluates the forces at the current state (hook included) without
+  // advancing any spring: after external forces changed between steps.
+  void recompute_forces();
+  // Changes the step (a coupling's sub-step, Eq. 13 of He et al. 2020);
+  // throws std::invalid_argument if it is not positive.
+  void set_time_step(double dt);
   // Re-sorts the particles and rebuilds the neighbour list now (it is
   // otherwise rebuilt only when some particle has moved half the skin).
   void rebuild_neighbor_list();
@@ -93,6 +105,7 @@ class DemSystem {
   NeighborList list_;
   double time_ = 0.0;
   long steps_ = 0;
+  std::function<void()> force_hook_;
 };
 
 }  // namespace winnow

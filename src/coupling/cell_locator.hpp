@@ -1,0 +1,92 @@
+#pragma once
+// Finds each particle's host cell: the CFD cell whose centre is nearest
+// (He et al. 2020, section 2.2.2). Cells are an unstructured list of centres;
+// nothing assumes a Cartesian mesh.
+//
+// The paper bins the centres into a uniform grid of the largest coupling
+// length L = (6V/pi)^(1/3) (Eq. 8) and scans the 27 bins around a particle.
+// On a graded mesh (boundary-layer cells 10x smaller than the largest) one
+// such bin holds ~1000 small cells, so a particle there tests ~27,000
+// centres. Here the centres go into a balanced k-d tree instead (built once
+// on the host for a fixed mesh, again if the mesh changes), whose nearest-
+// centre query visits O(log N) nodes whatever the grading; the test suite
+// measures both (tests/test_cell_locator.cpp).
+#include <vector>
+
+#include "core/device_array.hpp"
+#include "core/hd.hpp"
+#include "core/vec3.hpp"
+
+namespace winnow {
+
+// The tree in implicit form: node m of index range [lo, hi) is the centre
+// at position m = (lo + hi) / 2 of `points`, splitting on axis[m]; its
+// children are [lo, m) and [m + 1, hi).
+struct CellLocatorView {
+  const Vec3* points = nullptr;   // centres in tree order
+  const int* cell = nullptr;      // original cell index of each tree position
+  const unsigned char* axis = nullptr;
+  int count = 0;
+};
+
+struct NearestCell {
+  int cell = -1;
+  double distance2 = 0.0;
+  int visited = 0;  // nodes whose centre was tested (the search cost)
+};
+
+WINNOW_HD_INLINE double axis_value(Vec3 v, int a) { return a == 0 ? v.x : (a == 1 ? v.y : v.z); }
+
+// Nearest centre to q: depth-first, nearer side first, a far side skipped
+// when the splitting plane is farther than the best centre found so far.
+WINNOW_HD_INLINE NearestCell nearest_cell(const CellLocatorView& t, Vec3 q) {
+  struct Range {
+    int lo, hi;
+    double plane2;  // squared distance from q to the plane that bounds this range
+  };
+  Range stack[96];  // depth <= 2 log2(N) + 2 for a balanced tree
+  int top = 0;
+  NearestCell best;
+  best.distance2 = 1e300;
+  stack[top++] = {0, t.count, 0.0};
+  while (top > 0) {
+    const Range r = stack[--top];
+    if (r.lo >= r.hi || r.plane2 >= best.distance2) continue;
+    const int m = (r.lo + r.hi) / 2;
+    const Vec3 p = t.points[m];
+    const double d2 = norm2(q - p);
+    ++best.visited;
+    if (d2 < best.distance2 || (d2 == best.distance2 && t.cell[m] < best.cell)) {
+      best.distance2 = d2;
+      best.cell = t.cell[m];
+    }
+    const int a = t.axis[m];
+    const double diff = axis_value(q, a) - axis_value(p, a);
+    const Range left{r.lo, m, diff < 0.0 ? 0.0 : diff * diff}, right{m + 1, r.hi, diff < 0.0 ? diff * diff : 0.0};
+    if (diff < 0.0) {  // far side first on the stack, so the near side is searched first
+      stack[top++] = right;
+      stack[top++] = left;
+    } else {
+      stack[top++] = left;
+      stack[top++] = right;
+    }
+  }
+  return best;
+}
+
+class CellLocator {
+ public:
+  CellLocator() = default;
+  // Builds the tree over the cell centres (throws std::invalid_argument for
+  // no cells or a non-finite centre).
+  explicit CellLocator(const std::vector<Vec3>& centres);
+  CellLocatorView view() const { return {points_.data(), cell_.data(), axis_.data(), int(cell_.size())}; }
+  std::size_t cell_count() const { return cell_.size(); }
+
+ private:
+  DeviceArray<Vec3> points_;
+  DeviceArray<int> cell_;
+  DeviceArray<unsigned char> axis_;
+};
+
+}  // namespace winnow

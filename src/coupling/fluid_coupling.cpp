@@ -1,0 +1,86 @@
+#include "coupling/fluid_coupling.hpp"
+
+#include <fmt/format.h>
+#include <cmath>
+#include <stdexcept>
+
+namespace winnow {
+
+FluidCoupling::FluidCoupling(DemSystem& dem, const CouplingSettings& settings)
+    : dem_(dem), settings_(settings), particle_dt_(dem.time_step()), void_fraction_method_(settings.void_fraction) {
+  dem_.set_force_hook([this] { evaluate_particle_forces(); });
+}
+
+FluidCoupling::~FluidCoupling() { dem_.set_force_hook({}); }
+
+void FluidCoupling::set_mesh(const FluidMesh& mesh, double fluid_time_step) {
+  check_fluid_mesh(mesh);
+  if (!(fluid_time_step > 0.0) || !std::isfinite(fluid_time_step))
+    throw std::invalid_argument(fmt::format("the CFD time step {} must be a positive number", fluid_time_step));
+  const double n = std::ceil(fluid_time_step / particle_dt_ * (1.0 - 1e-12));  // Eq. 13
+  if (n > 1e9)
+    throw std::invalid_argument(fmt::format("the CFD step {:.4g} s would take {:.3g} DEM sub-steps of {:.4g} s",
+                                            fluid_time_step, n, particle_dt_));
+  substeps_ = int(n);
+  fluid_dt_ = fluid_time_step;
+  dem_.set_time_step(fluid_time_step / substeps_);
+  mesh_ = mesh;
+  locator_ = CellLocator(mesh.centres);
+  centre_.assign(mesh.centres);
+  have_fluid_ = false;
+}
+
+void FluidCoupling::set_fluid(const FluidState& state) {
+  if (substeps_ == 0) throw std::logic_error("FluidCoupling::set_fluid before set_mesh");
+  check_fluid_state(state, mesh_.size());
+  state_.density = state.density;
+  state_.viscosity = state.viscosity;
+  velocity_.assign(state.velocity);
+  velocity_gradient_.assign(state.velocity_gradient);
+  pressure_gradient_.assign(state.pressure_gradient);
+  const bool first = !have_fluid_;
+  have_fluid_ = true;
+  if (first) dem_.recompute_forces();  // the first half kick must see the fluid too
+}
+
+void FluidCoupling::advance() {
+  if (!have_fluid_) throw std::logic_error("FluidCoupling::advance before set_fluid");
+  dem_.run(substeps_);
+}
+
+void FluidCoupling::evaluate_particle_forces() {
+  if (!have_fluid_ || dem_.particles().size() == 0) return;
+  update_void_fractions();
+  FluidForceInputs in;
+  in.cells = locator_.view();
+  in.fluid = FluidFieldView{centre_.data(), velocity_.data(), velocity_gradient_.data(), pressure_gradient_.data(),
+                            state_.density, state_.viscosity};
+  in.drag = settings_.drag;
+  in.void_fraction = void_fraction_.data();
+  compute_fluid_forces(dem_.particles(), in, forces_);
+}
+
+void FluidCoupling::update_void_fractions() {
+  void_fraction_method_.compute(dem_.particles(), dem_.walls(), dem_.settings().periodic, void_fraction_);
+}
+
+FluidCoupling::ParticleReport FluidCoupling::particle_report() const {
+  const HostParticles p = dem_.particles().download();
+  const std::vector<std::size_t> index = p.index_by_id();
+  const std::vector<double> eps = void_fraction_.to_host(), k = forces_.drag_coefficient.to_host();
+  const std::vector<int> cell = forces_.host_cell.to_host();
+  const std::vector<Vec3> drag = forces_.drag_force.to_host(), u = forces_.fluid_velocity.to_host();
+  ParticleReport r;
+  for (std::size_t i : index) {
+    if (i == std::size_t(-1) || i >= eps.size() || i >= cell.size()) continue;
+    r.id.push_back(p.id[i]);
+    r.void_fraction.push_back(eps[i]);
+    r.drag_coefficient.push_back(k[i]);
+    r.host_cell.push_back(cell[i]);
+    r.drag_force.push_back(drag[i]);
+    r.fluid_velocity.push_back(u[i]);
+  }
+  return r;
+}
+
+}  // namespace winnow

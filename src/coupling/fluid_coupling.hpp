@@ -1,0 +1,75 @@
+#pragma once
+// The DEM side of one CFD-DEM coupling (He et al. 2020, section 2.2 and
+// Eq. 13): takes the CFD mesh once, the fluid fields every CFD step, and
+// advances the particles through that step in n = ceil(dt_F / dt_P) DEM
+// sub-steps of dt_F / n, re-evaluating each particle's void fraction and
+// fluid force at every sub-step against the frozen fluid field.
+#include <vector>
+
+#include "coupling/cell_locator.hpp"
+#include "coupling/drag_law.hpp"
+#include "coupling/fluid_field.hpp"
+#include "coupling/fluid_force.hpp"
+#include "coupling/particle_void_fraction.hpp"
+#include "dem/dem_system.hpp"
+
+namespace winnow {
+
+struct CouplingSettings {
+  DragLaw drag;
+  VoidFractionSettings void_fraction;
+};
+
+class FluidCoupling {
+ public:
+  // Couples `dem` (kept by reference; it must outlive this object, which
+  // installs itself as the DEM's force hook).
+  FluidCoupling(DemSystem& dem, const CouplingSettings& settings);
+  ~FluidCoupling();
+  FluidCoupling(const FluidCoupling&) = delete;
+  FluidCoupling& operator=(const FluidCoupling&) = delete;
+
+  // The CFD cells and time step, once and again whenever the mesh changes.
+  // Sets the DEM sub-step to dt_F / ceil(dt_F / dt_P), dt_P the DEM's own
+  // (Rayleigh-limited) step. Throws std::invalid_argument for a bad mesh.
+  void set_mesh(const FluidMesh& mesh, double fluid_time_step);
+  // The fluid fields of the coming CFD step (throws for wrong sizes or
+  // non-finite values).
+  void set_fluid(const FluidState& state);
+  // Advances the particles by one CFD step.
+  void advance();
+
+  int substeps() const { return substeps_; }
+  double fluid_time_step() const { return fluid_dt_; }
+  // Per-particle state of the last evaluation, copied to the host in id order.
+  struct ParticleReport {
+    std::vector<std::int64_t> id;
+    std::vector<double> void_fraction, drag_coefficient;
+    std::vector<int> host_cell;
+    std::vector<Vec3> drag_force, fluid_velocity;
+  };
+  ParticleReport particle_report() const;
+
+  // Building block of the force hook (public: CUDA lambdas).
+  void evaluate_particle_forces();
+
+ private:
+  void update_void_fractions();
+
+  DemSystem& dem_;
+  CouplingSettings settings_;
+  double particle_dt_ = 0.0;  // the DEM's own step, before sub-stepping
+  double fluid_dt_ = 0.0;
+  int substeps_ = 0;
+  FluidMesh mesh_;
+  CellLocator locator_;
+  bool have_fluid_ = false;
+  FluidState state_;
+  DeviceArray<Vec3> centre_, velocity_, pressure_gradient_;
+  DeviceArray<Mat3> velocity_gradient_;
+  ParticleVoidFraction void_fraction_method_;
+  DeviceArray<double> void_fraction_;
+  ParticleFluidForces forces_;
+};
+
+}  // namespace winnow

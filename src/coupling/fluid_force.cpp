@@ -1,0 +1,36 @@
+#include "coupling/fluid_force.hpp"
+
+#include "core/parallel_for.hpp"
+
+namespace winnow {
+
+void compute_fluid_forces(Particles& p, const FluidForceInputs& in, ParticleFluidForces& out) {
+  const std::size_t n = p.size();
+  out.host_cell.resize(n);
+  out.drag_force.resize(n);
+  out.drag_coefficient.resize(n);
+  out.fluid_velocity.resize(n);
+  const ParticleView v = p.view();
+  const FluidForceInputs c = in;
+  int* cell_of = out.host_cell.data();
+  Vec3* drag = out.drag_force.data();
+  double* coeff = out.drag_coefficient.data();
+  Vec3* u_at = out.fluid_velocity.data();
+  parallel_for(n, [=] WINNOW_HD(std::size_t i) {
+    const Vec3 x = v.pos[i];
+    const int cell = nearest_cell(c.cells, x).cell;
+    const Vec3 u = c.fluid.velocity[cell] + c.fluid.velocity_gradient[cell] * (x - c.fluid.centre[cell]);  // Eq. 9
+    const Vec3 slip = u - v.vel[i];
+    const double d = 2.0 * v.radius[i];
+    const double volume = 3.14159265358979323846 / 6.0 * d * d * d;
+    const double k = drag_coefficient(c.drag, c.void_fraction[i], d, c.fluid.density, c.fluid.viscosity, norm(slip));
+    const Vec3 f_drag = k * slip;
+    cell_of[i] = cell;
+    drag[i] = f_drag;
+    coeff[i] = k;
+    u_at[i] = u;
+    v.ext_force[i] = f_drag - volume * c.fluid.pressure_gradient[cell];  // Eqs. 5-6
+  });
+}
+
+}  // namespace winnow

@@ -1,0 +1,109 @@
+// Host-cell search: the nearest cell centre to a particle, on unstructured
+// and strongly graded meshes, exactly and at a cost that does not grow with
+// the grading.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "coupling/cell_locator.hpp"
+
+using namespace winnow;
+
+namespace {
+
+int brute_force_nearest(const std::vector<Vec3>& c, Vec3 q) {
+  int best = -1;
+  double d2 = 1e300;
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (norm2(q - c[k]) < d2) {
+      d2 = norm2(q - c[k]);
+      best = int(k);
+    }
+  return best;
+}
+
+// Centres of an n^3 grid of unit cells, each moved randomly by up to 40% of
+// a cell (an unstructured, perturbed mesh).
+std::vector<Vec3> perturbed_centres(int n, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> jitter(-0.4, 0.4);
+  std::vector<Vec3> c;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) c.push_back({i + 0.5 + jitter(rng), j + 0.5 + jitter(rng), k + 0.5 + jitter(rng)});
+  return c;
+}
+
+}  // namespace
+
+// 20,000 random points in and around a perturbed 24^3 mesh: the tree's
+// nearest centre is the brute-force one every time.
+TEST(CellLocator, FindsTheNearestCentreOnAPerturbedMesh) {
+  std::mt19937_64 rng(7);
+  const std::vector<Vec3> centres = perturbed_centres(24, rng);
+  const CellLocator locator(centres);
+  std::uniform_real_distribution<double> u(-2.0, 26.0);
+  for (int q = 0; q < 20000; ++q) {
+    const Vec3 x{u(rng), u(rng), u(rng)};
+    const NearestCell found = nearest_cell(locator.view(), x);
+    const int expected = brute_force_nearest(centres, x);
+    ASSERT_EQ(norm2(x - centres[std::size_t(found.cell)]), norm2(x - centres[std::size_t(expected)])) << q;
+  }
+}
+
+// A locally refined mesh (as octree meshers make them near a wall): 1 mm
+// cubes filling 20 mm x 20 mm x 20 mm, except a 4 mm x 4 mm x 1 mm patch at
+// the wall z = 0 made of 0.1 mm cubes (cells 10x smaller than the largest,
+// 16,000 of them). Bins of the largest coupling length (the paper's grid)
+// hold ~1,900 small cells each there: a particle in the patch would test
+// the centres of 27 such bins, thousands. The tree tests a few dozen, about
+// as many as on the uniform part of the mesh.
+TEST(CellLocator, GradedMeshDoesNotDegradeTheSearch) {
+  std::vector<Vec3> centres;
+  auto in_patch = [](double x, double y, double z) { return x > 8e-3 && x < 12e-3 && y > 8e-3 && y < 12e-3 && z < 1e-3; };
+  for (int k = 0; k < 20; ++k)
+    for (int j = 0; j < 20; ++j)
+      for (int i = 0; i < 20; ++i) {
+        const Vec3 c{(i + 0.5) * 1e-3, (j + 0.5) * 1e-3, (k + 0.5) * 1e-3};
+        if (!in_patch(c.x, c.y, c.z)) centres.push_back(c);
+      }
+  for (int k = 0; k < 10; ++k)
+    for (int j = 0; j < 40; ++j)
+      for (int i = 0; i < 40; ++i) centres.push_back({8e-3 + (i + 0.5) * 1e-4, 8e-3 + (j + 0.5) * 1e-4, (k + 0.5) * 1e-4});
+  const CellLocator locator(centres);
+  const double largest_length = std::cbrt(6.0 * 1e-9 / M_PI);  // L of a 1 mm cube, Eq. 8
+  std::mt19937_64 rng(3);
+  auto costs = [&](double lo, double hi, double z_lo, double z_hi, double& tree, double& bins) {
+    std::uniform_real_distribution<double> u(lo, hi), uz(z_lo, z_hi);
+    tree = bins = 0.0;
+    const int n = 2000;
+    for (int q = 0; q < n; ++q) {
+      const Vec3 x{u(rng), u(rng), uz(rng)};
+      const NearestCell found = nearest_cell(locator.view(), x);
+      ASSERT_EQ(norm2(x - centres[std::size_t(found.cell)]), norm2(x - centres[std::size_t(brute_force_nearest(centres, x))]));
+      tree += found.visited;
+      // The paper's scan: every centre in the 27 bins of side L around x.
+      const auto bin = [&](double v) { return long(std::floor(v / largest_length)); };
+      for (const Vec3& c : centres)
+        if (std::labs(bin(c.x) - bin(x.x)) <= 1 && std::labs(bin(c.y) - bin(x.y)) <= 1 && std::labs(bin(c.z) - bin(x.z)) <= 1)
+          bins += 1.0;
+    }
+    tree /= n;
+    bins /= n;
+  };
+  double tree_wall, bins_wall, tree_core, bins_core;
+  costs(0.0085, 0.0115, 0.0, 0.001, tree_wall, bins_wall);
+  costs(0.004, 0.016, 0.008, 0.016, tree_core, bins_core);
+  std::printf("centres tested per query: in the refined patch %.0f (tree) vs %.0f (27 bins of L_max); "
+              "in the uniform core %.0f vs %.0f\n", tree_wall, bins_wall, tree_core, bins_core);
+  EXPECT_GT(bins_wall, 1000.0);  // what the paper's grid would cost here
+  EXPECT_LT(tree_wall, 100.0);
+  EXPECT_LT(tree_wall, 2.0 * tree_core);
+}
+
+// Refuses what it cannot search.
+TEST(CellLocator, RefusesNoCellsAndNonFiniteCentres) {
+  EXPECT_THROW(CellLocator(std::vector<Vec3>{}), std::invalid_argument);
+  EXPECT_THROW(CellLocator(std::vector<Vec3>{{0, 0, 0}, {NAN, 0, 0}}), std::invalid_argument);
+}

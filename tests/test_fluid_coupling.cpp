@@ -1,0 +1,156 @@
+// The DEM side of the coupling driven by a prescribed fluid field: host
+// cells, fluid velocity at the particles (Eq. 9), sub-stepping (Eq. 13) and
+// the fluid force (Eqs. 5-6) with a known outcome.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "coupling/fluid_coupling.hpp"
+#include "dem/time_step.hpp"
+#include "dem_test_support.hpp"
+
+using namespace winnow;
+using namespace winnow::test;
+
+namespace {
+
+// n^3 cubic cells of side h from the origin: centres and volumes.
+FluidMesh cube_mesh(int n, double h) {
+  FluidMesh m;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        m.centres.push_back({(i + 0.5) * h, (j + 0.5) * h, (k + 0.5) * h});
+        m.volumes.push_back(h * h * h);
+      }
+  return m;
+}
+
+FluidState still_fluid(std::size_t cells, double density, double viscosity, Vec3 gravity) {
+  FluidState s;
+  s.velocity.assign(cells, Vec3{});
+  Mat3 zero;
+  for (double& g : zero.m) g = 0.0;
+  s.velocity_gradient.assign(cells, zero);
+  s.pressure_gradient.assign(cells, density * gravity);  // hydrostatic: grad P = rho_f g
+  s.density = density;
+  s.viscosity = viscosity;
+  return s;
+}
+
+}  // namespace
+
+// A 100 um sphere (rho_p 3000) released in still fluid (rho_f 10, mu 1e-4
+// Pa s, hydrostatic pressure gradient) with the Schiller-Naumann law falls
+// at its terminal velocity 0.1373 m/s (verification.md) within 1%: weight,
+// buoyancy from -V grad P and drag balance.
+TEST(FluidCoupling, SingleSphereReachesItsTerminalVelocity) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 3000.0, 0.5, 0.3));
+  s.settings.gravity = {0, 0, -9.81};
+  s.add_sphere({0.02, 0.02, 0.035}, {}, 50e-6);
+  // No contacts, so no Rayleigh limit: the step only has to resolve the
+  // drag relaxation time rho_p d^2 / (18 mu) = 17 ms.
+  s.settings.time_step = 1e-4;
+  DemSystem dem = s.make();
+  CouplingSettings cs;
+  cs.drag.kind = DragLawKind::schiller_naumann;
+  FluidCoupling coupling(dem, cs);
+  const FluidMesh mesh = cube_mesh(4, 0.01);
+  coupling.set_mesh(mesh, 1e-3);
+  EXPECT_EQ(coupling.substeps(), 10);
+  coupling.set_fluid(still_fluid(mesh.size(), 10.0, 1e-4, s.settings.gravity));
+  for (int step = 0; step < 150; ++step) coupling.advance();  // 0.15 s, ~9 relaxation times
+  const HostParticles p = dem.particles_by_id();
+  EXPECT_NEAR(-p.vel[0].z, 0.1373, 0.01 * 0.1373);
+  EXPECT_NEAR(dem.time(), 0.15, 1e-9);
+}
+
+// Eq. 13: the DEM step inside a CFD step is dt_F / ceil(dt_F / dt_P), and
+// one advance() moves the DEM clock by exactly dt_F.
+TEST(FluidCoupling, SubStepsDivideTheFluidStep) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 3000.0, 0.5, 0.3));
+  s.add_sphere({0.005, 0.005, 0.005}, {}, 1e-3);
+  s.settings.time_step = 3e-5;
+  DemSystem dem = s.make();
+  FluidCoupling coupling(dem, CouplingSettings{});
+  const FluidMesh mesh = cube_mesh(2, 0.005);
+  coupling.set_mesh(mesh, 1e-3);
+  EXPECT_EQ(coupling.substeps(), 34);  // ceil(1e-3 / 3e-5) = ceil(33.3)
+  EXPECT_DOUBLE_EQ(dem.time_step(), 1e-3 / 34);
+  coupling.set_fluid(still_fluid(mesh.size(), 1.2, 1.8e-5, {}));
+  coupling.advance();
+  EXPECT_EQ(dem.step_count(), 34);
+  EXPECT_NEAR(dem.time(), 1e-3, 1e-15);
+}
+
+// Eq. 9 on a linear field u = u0 + G x (given per cell as u0 + G x_c with
+// gradient G): the fluid velocity at every particle is u0 + G x_p exactly,
+// whichever cell hosts it; the host cell is the one with the nearest centre;
+// the drag force is K (u_p - v_p) with K from the drag law.
+TEST(FluidCoupling, FluidVelocityAtParticlesUsesTheCellGradient) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 2500.0, 0.5, 0.3));
+  const Vec3 spots[] = {{0.0013, 0.0071, 0.0042}, {0.0069, 0.0011, 0.0088}, {0.0051, 0.0049, 0.0050}};
+  for (const Vec3& x : spots) s.add_sphere(x, {0.01, -0.02, 0.03}, 2e-4);
+  s.settings.time_step = 1e-6;
+  DemSystem dem = s.make();
+  CouplingSettings cs;
+  cs.drag.kind = DragLawKind::gidaspow;
+  FluidCoupling coupling(dem, cs);
+  const FluidMesh mesh = cube_mesh(5, 0.002);
+  coupling.set_mesh(mesh, 1e-6);
+  FluidState f = still_fluid(mesh.size(), 1.2, 1.8e-5, {});
+  const Vec3 u0{0.3, -0.1, 0.7};
+  Mat3 g;
+  const double G[9] = {2.0, 0.5, -1.0, 0.0, 3.0, 0.25, 1.5, -2.0, 0.1};
+  for (int k = 0; k < 9; ++k) g.m[k] = G[k];
+  for (std::size_t c = 0; c < mesh.size(); ++c) {
+    f.velocity[c] = u0 + g * mesh.centres[c];
+    f.velocity_gradient[c] = g;
+  }
+  coupling.set_fluid(f);  // evaluates the forces at the current state
+  const FluidCoupling::ParticleReport r = coupling.particle_report();
+  const HostParticles p = dem.particles_by_id();
+  ASSERT_EQ(r.id.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const Vec3 expected = u0 + g * p.pos[i];
+    EXPECT_LT(norm(r.fluid_velocity[i] - expected), 1e-12) << i;
+    int nearest = 0;
+    for (std::size_t c = 1; c < mesh.size(); ++c)
+      if (norm2(mesh.centres[c] - p.pos[i]) < norm2(mesh.centres[std::size_t(nearest)] - p.pos[i])) nearest = int(c);
+    EXPECT_EQ(r.host_cell[i], nearest) << i;
+    const Vec3 slip = expected - p.vel[i];
+    const double k = drag_coefficient(cs.drag, r.void_fraction[i], 4e-4, 1.2, 1.8e-5, norm(slip));
+    EXPECT_LT(norm(r.drag_force[i] - k * slip), 1e-12 * norm(k * slip)) << i;
+  }
+}
+
+// Bad input is refused with a message that names the cell.
+TEST(FluidCoupling, RefusesBadMeshesAndFields) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 2500.0, 0.5, 0.3));
+  s.add_sphere({0.001, 0.001, 0.001}, {}, 2e-4);
+  s.settings.time_step = 1e-6;
+  DemSystem dem = s.make();
+  FluidCoupling coupling(dem, CouplingSettings{});
+  FluidMesh mesh = cube_mesh(2, 0.002);
+  mesh.volumes[3] = 0.0;
+  try {
+    coupling.set_mesh(mesh, 1e-4);
+    FAIL() << "accepted a zero volume";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("fluid cell 3"), std::string::npos) << e.what();
+  }
+  mesh.volumes[3] = 8e-9;
+  coupling.set_mesh(mesh, 1e-4);
+  FluidState f = still_fluid(mesh.size(), 1.2, 1.8e-5, {});
+  f.velocity[5].y = NAN;
+  try {
+    coupling.set_fluid(f);
+    FAIL() << "accepted NaN";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("fluid cell 5"), std::string::npos) << e.what();
+  }
+}
