@@ -10,7 +10,8 @@ set(WINNOW_KERNEL_FILES
   dem/outlet_removal.cpp
   coupling/fluid_force.cpp
   coupling/particle_bins.cpp
-  coupling/particle_void_fraction.cpp)
+  coupling/particle_void_fraction.cpp
+  coupling/cell_coupling.cpp)
 winnow_kernel_sources(${WINNOW_KERNEL_FILES})
 
 add_library(winnow_dem STATIC

@@ -46,7 +46,7 @@ TEST(CellLocator, FindsTheNearestCentreOnAPerturbedMesh) {
   std::uniform_real_distribution<double> u(-2.0, 26.0);
   for (int q = 0; q < 20000; ++q) {
     const Vec3 x{u(rng), u(rng), u(rng)};
-    const NearestCell found = nearest_cell(locator.view(), x);
+    const NearestCell found = nearest_cell(locator.host_view(), x);
     const int expected = brute_force_nearest(centres, x);
     ASSERT_EQ(norm2(x - centres[std::size_t(found.cell)]), norm2(x - centres[std::size_t(expected)])) << q;
   }
@@ -80,7 +80,7 @@ TEST(CellLocator, GradedMeshDoesNotDegradeTheSearch) {
     const int n = 2000;
     for (int q = 0; q < n; ++q) {
       const Vec3 x{u(rng), u(rng), uz(rng)};
-      const NearestCell found = nearest_cell(locator.view(), x);
+      const NearestCell found = nearest_cell(locator.host_view(), x);
       ASSERT_EQ(norm2(x - centres[std::size_t(found.cell)]), norm2(x - centres[std::size_t(brute_force_nearest(centres, x))]));
       tree += found.visited;
       // The paper's scan: every centre in the 27 bins of side L around x.

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "coupling/fluid_coupling.hpp"
 #include "dem/time_step.hpp"
@@ -153,4 +154,57 @@ TEST(FluidCoupling, RefusesBadMeshesAndFields) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("fluid cell 5"), std::string::npos) << e.what();
   }
+}
+
+// Through the driver, conservative mode: after a CFD step the cells hold the
+// particles' whole volume and the reaction to their whole drag (round-off),
+// for a jittered bed in a uniform upward gas flow on a stretched mesh.
+TEST(FluidCoupling, CellFieldsConserveSolidVolumeAndMomentum) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 2500.0, 0.5, 0.3));
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> jitter(-1e-4, 1e-4);
+  const double r = 4e-4;
+  for (int k = 0; k < 6; ++k)
+    for (int j = 0; j < 6; ++j)
+      for (int i = 0; i < 6; ++i)
+        s.add_sphere({2e-3 + i * 1e-3 + jitter(rng), 2e-3 + j * 1e-3 + jitter(rng), 2e-3 + k * 1e-3 + jitter(rng)},
+                     {0, 0, 0.01 * jitter(rng) / 1e-4}, r);
+  s.settings.time_step = 2e-6;
+  DemSystem dem = s.make();
+  CouplingSettings cs;  // Gidaspow, particle shares
+  FluidCoupling coupling(dem, cs);
+  FluidMesh mesh;  // 5 x 5 x 5 cells of widths growing along each axis
+  const double w[5] = {1.6e-3, 1.8e-3, 2.0e-3, 2.2e-3, 2.4e-3};
+  double z0 = 0.0;
+  for (int k = 0; k < 5; z0 += w[k], ++k) {
+    double y0 = 0.0;
+    for (int j = 0; j < 5; y0 += w[j], ++j) {
+      double x0 = 0.0;
+      for (int i = 0; i < 5; x0 += w[i], ++i) {
+        mesh.centres.push_back({x0 + 0.5 * w[i], y0 + 0.5 * w[j], z0 + 0.5 * w[k]});
+        mesh.volumes.push_back(w[i] * w[j] * w[k]);
+      }
+    }
+  }
+  coupling.set_mesh(mesh, 2e-5);
+  FluidState f = still_fluid(mesh.size(), 1.2, 1.8e-5, {0, 0, -9.81});
+  for (Vec3& u : f.velocity) u = {0.0, 0.0, 0.5};
+  coupling.set_fluid(f);
+  coupling.advance();
+  const CellCouplingResult::Host cells = coupling.cell_results().download();
+  const FluidCoupling::ParticleReport parts = coupling.particle_report();
+  long double solid = 0.0, cell_solid = 0.0;
+  Vec3 drag, reaction;
+  for (std::size_t i = 0; i < parts.id.size(); ++i) {
+    solid += 4.0L / 3.0L * pi * r * r * r;
+    drag += parts.drag_force[i];
+  }
+  for (std::size_t c = 0; c < mesh.size(); ++c) {
+    cell_solid += (1.0L - cells.void_fraction[c]) * mesh.volumes[c];
+    reaction += mesh.volumes[c] * cells.source[c];
+  }
+  EXPECT_LT(std::fabs(double(cell_solid / solid - 1.0L)), 1e-12);
+  ASSERT_GT(drag.z, 0.0);  // the gas pushes the bed up
+  EXPECT_LT(norm(reaction + drag), 1e-12 * norm(drag));
 }

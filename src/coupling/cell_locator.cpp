@@ -52,6 +52,9 @@ CellLocator::CellLocator(const std::vector<Vec3>& centres) {
   points_.assign(points);
   cell_.assign(t.order);
   axis_.assign(t.axis);
+  points_host_ = std::move(points);
+  cell_host_ = std::move(t.order);
+  axis_host_ = std::move(t.axis);
 }
 
 }  // namespace winnow

@@ -74,6 +74,58 @@ WINNOW_HD_INLINE NearestCell nearest_cell(const CellLocatorView& t, Vec3 q) {
   return best;
 }
 
+// Squared distance |q - p|^2, evaluated the same way wherever it is used:
+// on the device with explicitly rounded operations (nvcc would otherwise be
+// free to fuse a multiply and an add, differently at different call sites),
+// on the host as plain operations. Two passes that test the same pair
+// against the same radius with it agree on the pair bit for bit.
+WINNOW_HD_INLINE double exact_distance2(Vec3 q, Vec3 p) {
+  const double dx = q.x - p.x, dy = q.y - p.y, dz = q.z - p.z;
+#if defined(__CUDA_ARCH__)
+  return __dadd_rn(__dadd_rn(__dmul_rn(dx, dx), __dmul_rn(dy, dy)), __dmul_rn(dz, dz));
+#else
+  return dx * dx + dy * dy + dz * dz;
+#endif
+}
+
+// Calls visit(cell, d2) for every centre p with d2 = exact_distance2(q, p)
+// < r2 (strictly), each once, in a fixed depth-first order (the same on
+// every run). A subtree is skipped only when the plane that bounds it is at
+// a squared distance >= r2, which (rounding being monotone) no centre in it
+// can beat, so no centre that passes the test is missed. Returns the number
+// of nodes tested.
+template <class Visit>
+WINNOW_HD_INLINE int for_each_cell_within(const CellLocatorView& t, Vec3 q, double r2, Visit&& visit) {
+  struct Range {
+    int lo, hi;
+    double plane2;
+  };
+  Range stack[96];  // one pending sibling per level: depth <= log2(N) + 1
+  int top = 0, visited = 0;
+  if (t.count > 0 && r2 > 0.0) stack[top++] = {0, t.count, 0.0};
+  while (top > 0) {
+    const Range r = stack[--top];
+    if (r.lo >= r.hi || r.plane2 >= r2) continue;
+    const int m = (r.lo + r.hi) / 2;
+    const Vec3 p = t.points[m];
+    const double d2 = exact_distance2(q, p);
+    ++visited;
+    if (d2 < r2) visit(t.cell[m], d2);
+    const int a = t.axis[m];
+    const double diff = axis_value(q, a) - axis_value(p, a);
+    const double far2 = diff * diff;
+    const Range left{r.lo, m, diff < 0.0 ? 0.0 : far2}, right{m + 1, r.hi, diff < 0.0 ? far2 : 0.0};
+    if (diff < 0.0) {  // near side on top: searched first
+      if (right.plane2 < r2) stack[top++] = right;
+      stack[top++] = left;
+    } else {
+      if (left.plane2 < r2) stack[top++] = left;
+      stack[top++] = right;
+    }
+  }
+  return visited;
+}
+
 class CellLocator {
  public:
   CellLocator() = default;
@@ -81,12 +133,19 @@ class CellLocator {
   // no cells or a non-finite centre).
   explicit CellLocator(const std::vector<Vec3>& centres);
   CellLocatorView view() const { return {points_.data(), cell_.data(), axis_.data(), int(cell_.size())}; }
+  // The same tree in host memory, for host-side queries (tests, tools).
+  CellLocatorView host_view() const {
+    return {points_host_.data(), cell_host_.data(), axis_host_.data(), int(cell_host_.size())};
+  }
   std::size_t cell_count() const { return cell_.size(); }
 
  private:
   DeviceArray<Vec3> points_;
   DeviceArray<int> cell_;
   DeviceArray<unsigned char> axis_;
+  std::vector<Vec3> points_host_;
+  std::vector<int> cell_host_;
+  std::vector<unsigned char> axis_host_;
 };
 
 }  // namespace winnow

@@ -7,7 +7,8 @@
 namespace winnow {
 
 FluidCoupling::FluidCoupling(DemSystem& dem, const CouplingSettings& settings)
-    : dem_(dem), settings_(settings), particle_dt_(dem.time_step()), void_fraction_method_(settings.void_fraction) {
+    : dem_(dem), settings_(settings), particle_dt_(dem.time_step()), void_fraction_method_(settings.void_fraction),
+      cells_(settings.cells) {
   dem_.set_force_hook([this] { evaluate_particle_forces(); });
 }
 
@@ -26,6 +27,7 @@ void FluidCoupling::set_mesh(const FluidMesh& mesh, double fluid_time_step) {
   dem_.set_time_step(fluid_time_step / substeps_);
   mesh_ = mesh;
   locator_ = CellLocator(mesh.centres);
+  cells_.set_mesh(mesh);
   centre_.assign(mesh.centres);
   have_fluid_ = false;
 }
@@ -45,11 +47,25 @@ void FluidCoupling::set_fluid(const FluidState& state) {
 
 void FluidCoupling::advance() {
   if (!have_fluid_) throw std::logic_error("FluidCoupling::advance before set_fluid");
-  dem_.run(substeps_);
+  cells_.reset();
+  const PeriodicBox& box = dem_.settings().periodic;
+  for (int k = 0; k < substeps_; ++k) {
+    dem_.step();  // the force hook evaluates forces_ at this sub-step's positions
+    if (settings_.average_over_substeps || k == substeps_ - 1)
+      cells_.accumulate(settings_.cell_mode, dem_.particles(), forces_, box);
+  }
+  cells_.average(cells_out_);
 }
 
 void FluidCoupling::evaluate_particle_forces() {
-  if (!have_fluid_ || dem_.particles().size() == 0) return;
+  if (!have_fluid_) return;
+  if (dem_.particles().size() == 0) {  // nothing to push; the cell pass then sees no particles
+    forces_.host_cell.resize(0);
+    forces_.drag_force.resize(0);
+    forces_.drag_coefficient.resize(0);
+    forces_.fluid_velocity.resize(0);
+    return;
+  }
   update_void_fractions();
   FluidForceInputs in;
   in.cells = locator_.view();

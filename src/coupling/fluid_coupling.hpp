@@ -6,6 +6,7 @@
 // fluid force at every sub-step against the frozen fluid field.
 #include <vector>
 
+#include "coupling/cell_coupling.hpp"
 #include "coupling/cell_locator.hpp"
 #include "coupling/drag_law.hpp"
 #include "coupling/fluid_field.hpp"
@@ -18,6 +19,13 @@ namespace winnow {
 struct CouplingSettings {
   DragLaw drag;
   VoidFractionSettings void_fraction;
+  // How particles are mapped onto cells for the cell void fraction and
+  // source (docs/coupling.md): conservative shares by default.
+  CellCouplingMode cell_mode = CellCouplingMode::particle_shares;
+  CellCouplingSettings cells;
+  // Return the mean of the cell fields over the sub-steps of a CFD step
+  // instead of their value after the last sub-step.
+  bool average_over_substeps = false;
 };
 
 class FluidCoupling {
@@ -36,8 +44,11 @@ class FluidCoupling {
   // The fluid fields of the coming CFD step (throws for wrong sizes or
   // non-finite values).
   void set_fluid(const FluidState& state);
-  // Advances the particles by one CFD step.
+  // Advances the particles by one CFD step and then fills cell_results():
+  // per cell void fraction, momentum source (force per volume on the
+  // fluid), implicit drag coefficient and drag-weighted particle velocity.
   void advance();
+  const CellCouplingResult& cell_results() const { return cells_out_; }
 
   int substeps() const { return substeps_; }
   double fluid_time_step() const { return fluid_dt_; }
@@ -70,6 +81,8 @@ class FluidCoupling {
   ParticleVoidFraction void_fraction_method_;
   DeviceArray<double> void_fraction_;
   ParticleFluidForces forces_;
+  CellCoupling cells_;
+  CellCouplingResult cells_out_;
 };
 
 }  // namespace winnow
