@@ -1,3 +1,7 @@
 add_executable(dem_bed dem_bed.cpp)
 target_link_libraries(dem_bed PRIVATE winnow_io)
 winnow_target_defaults(dem_bed)
+
+add_executable(dem_polydisperse dem_polydisperse.cpp)
+target_link_libraries(dem_polydisperse PRIVATE winnow_io)
+winnow_target_defaults(dem_polydisperse)

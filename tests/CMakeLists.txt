@@ -4,6 +4,7 @@ add_executable(winnow_tests
   test_impacts.cpp
   test_rolling.cpp
   test_conservation.cpp
+  test_neighbor_search.cpp
   test_case_file.cpp
   test_vtk.cpp
   test_walls_and_materials.cpp

@@ -26,6 +26,7 @@ struct DemSettings {
   std::vector<Outlet> outlets;  // at most 254
   std::vector<InsertionSpec> insertions;
   std::vector<TriangleMesh> meshes;  // triangle-mesh walls
+  int neighbor_levels = 0;  // neighbour-search grid levels at most; 0: from the sizes, 1: one level (bins of the largest size)
 };
 
 class DemSystem {

@@ -1,6 +1,7 @@
 #include "dem/neighbor_list.hpp"
 
 #include <cfloat>
+#include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
@@ -16,27 +17,32 @@ namespace {
 
 struct Bounds {
   Vec3 lo, hi;
-  double max_radius;
+  double min_radius, max_radius;
 };
 
 struct BoundsOp {
   WINNOW_HD Bounds operator()(const Bounds& a, const Bounds& b) const {
     return {{fmin(a.lo.x, b.lo.x), fmin(a.lo.y, b.lo.y), fmin(a.lo.z, b.lo.z)},
             {fmax(a.hi.x, b.hi.x), fmax(a.hi.y, b.hi.y), fmax(a.hi.z, b.hi.z)},
+            fmin(a.min_radius, b.min_radius),
             fmax(a.max_radius, b.max_radius)};
   }
 };
 
+// Positions of all particles (the grids cover them); radii of those that stay.
 struct ParticleBounds {
   const Vec3* pos;
   const double* radius;
+  const std::uint8_t* remove;
   // A non-finite position widens the bounds to infinity (fmin/fmax would
   // skip a NaN), so bin_and_sort sees it and stops the run.
   WINNOW_HD Bounds operator()(std::size_t i) const {
     const Vec3 x = pos[i];
+    const bool gone = remove && remove[i];
+    const double r_lo = gone ? INFINITY : radius[i], r_hi = gone ? 0.0 : radius[i];
     if (!(fabs(x.x) <= DBL_MAX && fabs(x.y) <= DBL_MAX && fabs(x.z) <= DBL_MAX))
-      return {{-INFINITY, -INFINITY, -INFINITY}, {INFINITY, INFINITY, INFINITY}, radius[i]};
-    return {x, x, radius[i]};
+      return {{-INFINITY, -INFINITY, -INFINITY}, {INFINITY, INFINITY, INFINITY}, r_lo, r_hi};
+    return {x, x, r_lo, r_hi};
   }
 };
 
@@ -52,26 +58,59 @@ struct Displacement2 {
   }
 };
 
-// Bits needed to count 0 .. n-1.
-int bits_for(int n) {
-  int b = 0;
-  while ((1 << b) < n) ++b;
-  return b;
+// Cell keys: the level in the top four bits, the cell's Z-order (Morton)
+// index in that level's grid below (20 bits per axis, interleaved x, y, z
+// from the lowest bit). Axes with fewer cells leave their high bits zero,
+// which orders cells exactly as interleaving only the bits each axis needs.
+constexpr int kLevelShift = 60;
+constexpr int kAxisCells = 1 << 20;
+constexpr std::uint64_t kRemovedKey = ~std::uint64_t(0);  // sorts behind every cell (levels < 15)
+static_assert(NeighborLevels::max_levels < 15, "the level must fit the key's top bits below the removal key");
+
+// Spreads the low 21 bits of v to every third bit.
+WINNOW_HD_INLINE std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1FFFFFull;
+  v = (v | (v << 32)) & 0x1F00000000FFFFull;
+  v = (v | (v << 16)) & 0x1F0000FF0000FFull;
+  v = (v | (v << 8)) & 0x100F00F00F00F00Full;
+  v = (v | (v << 4)) & 0x10C30C30C30C30C3ull;
+  v = (v | (v << 2)) & 0x1249249249249249ull;
+  return v;
 }
 
-// Z-order (Morton) code of a bin: the bits of its three coordinates
-// interleaved, lowest first, each axis with as many bits as it needs. Sorting
-// particles by it keeps bins that are close in space close in memory.
-WINNOW_HD_INLINE std::uint32_t morton_key(unsigned cx, unsigned cy, unsigned cz, int bx, int by, int bz) {
-  std::uint32_t key = 0;
-  int out = 0;
-  const int top = bx > by ? (bx > bz ? bx : bz) : (by > bz ? by : bz);
-  for (int b = 0; b < top; ++b) {
-    if (b < bx) key |= ((cx >> b) & 1u) << out++;
-    if (b < by) key |= ((cy >> b) & 1u) << out++;
-    if (b < bz) key |= ((cz >> b) & 1u) << out++;
+WINNOW_HD_INLINE std::uint64_t cell_key(int level, int cx, int cy, int cz) {
+  return (std::uint64_t(level) << kLevelShift) | spread_bits(std::uint64_t(cx)) |
+         (spread_bits(std::uint64_t(cy)) << 1) | (spread_bits(std::uint64_t(cz)) << 2);
+}
+
+// Bucket of a cell key (the 64-bit finaliser of MurmurHash3).
+WINNOW_HD_INLINE std::uint64_t hash_key(std::uint64_t k) {
+  k ^= k >> 33;
+  k *= 0xff51afd7ed558ccdull;
+  k ^= k >> 33;
+  k *= 0xc4ceb9fe1a85ec53ull;
+  k ^= k >> 33;
+  return k;
+}
+
+// The finest level whose cell fits a cutoff 2 r + skin (the coarsest takes the rest).
+WINNOW_HD_INLINE int level_of(const NeighborLevels& lv, double cut) {
+  int l = 0;
+  while (l + 1 < lv.count && lv.cell[l] < cut) ++l;
+  return l;
+}
+
+// Cell of position x in level l, clamped into the grid (rounding at its faces).
+WINNOW_HD_INLINE void cell_in(const NeighborLevels& lv, int l, Vec3 x, int c[3]) {
+  const Vec3 o = lv.origin, w = lv.width[l];
+  const int* n = lv.dims[l];
+  c[0] = int((x.x - o.x) / w.x);
+  c[1] = int((x.y - o.y) / w.y);
+  c[2] = int((x.z - o.z) / w.z);
+  for (int d = 0; d < 3; ++d) {
+    c[d] = c[d] > 0 ? c[d] : 0;
+    c[d] = c[d] < n[d] ? c[d] : n[d] - 1;
   }
-  return key;
 }
 
 // Bin index c along an axis of n bins, wrapped if periodic; -1 if outside.
@@ -81,43 +120,176 @@ WINNOW_HD_INLINE int wrap_bin(int c, int n, bool periodic) {
   return c < 0 ? c + n : c - n;
 }
 
-// Visits every particle j > i in the 27 bins around particle i that lies
-// within the neighbour cutoff r_i + r_j + skin.
-struct BinGrid {
+struct LevelMask {
+  const double* radius;
+  const std::uint8_t* remove;
+  NeighborLevels levels;
+  double skin;
+  WINNOW_HD std::uint32_t operator()(std::size_t i) const {
+    if (remove && remove[i]) return 0u;
+    return 1u << level_of(levels, 2.0 * radius[i] + skin);
+  }
+};
+
+struct OrOp {
+  WINNOW_HD std::uint32_t operator()(std::uint32_t a, std::uint32_t b) const { return a | b; }
+};
+
+// Occupied cells. A dense level indexes arrays by row-major cell number; a
+// hashed level looks the cell's key up in a table whose buckets are ranges
+// of a list sorted by bucket (built by a stable sort, so it is the same on
+// any thread count; a lookup's answer does not depend on the layout anyway).
+// Each returns the particles [begin, end) of cell (x, y, z), false if none.
+struct DenseCells {
+  const int* start;
+  const int* end;
+  std::int64_t offset;
+  int nx, ny;
+  WINNOW_HD_INLINE bool operator()(int x, int y, int z, int& b, int& e) const {
+    const std::int64_t c = offset + (std::int64_t(z) * ny + y) * nx + x;
+    b = start[c];
+    e = end[c];
+    return e > b;
+  }
+};
+
+struct HashedCells {
+  const NeighborCell* cells;
+  const int* bucket_start;
+  std::uint64_t mask;
+  int level;
+  WINNOW_HD_INLINE bool operator()(int x, int y, int z, int& b, int& e) const {
+    const std::uint64_t key = cell_key(level, x, y, z);
+    const std::uint64_t bucket = hash_key(key) & mask;
+    const int last = bucket_start[bucket + 1];
+    for (int q = bucket_start[bucket]; q < last; ++q)
+      if (cells[q].key == key) {
+        b = cells[q].begin;
+        e = cells[q].end;
+        return true;
+      }
+    return false;
+  }
+};
+
+// Visits, once, every particle j that forms a half-list pair with particle i
+// (within the neighbour cutoff r_i + r_j + skin): j > i in i's own level,
+// every j in the coarser levels (whose indices are all above i's).
+struct LevelGrid {
   const Vec3* pos;
   const double* radius;
-  const std::uint32_t* cell_of;  // row-major bin index of each (sorted) particle
-  const int* cell_start;         // particles of bin c are [cell_start[c], cell_end[c])
+  const std::uint64_t* key;  // sorted cell key of each particle: its level is the top bits
+  const int* cell_start;     // dense levels
   const int* cell_end;
-  int nx, ny, nz;
+  const NeighborCell* cells;  // hashed levels
+  const int* bucket_start;
+  std::uint64_t mask;
+  NeighborLevels lv;
   double skin;
-  PeriodicBox box;  // periodic axes: neighbour bins wrap, distances to the nearest image
+  PeriodicBox box;  // periodic axes: neighbour cells wrap, distances to the nearest image
 
-  template <class Visit>
-  WINNOW_HD void for_each_neighbor(int i, Visit&& visit) const {
-    const std::uint32_t key = cell_of[i];
-    const int cx = int(key % unsigned(nx));
-    const int cy = int((key / unsigned(nx)) % unsigned(ny));
-    const int cz = int(key / (unsigned(nx) * unsigned(ny)));
-    const Vec3 xi = pos[i];
-    const double ri = radius[i];
+  // Particles j >= first of one cell within the cutoff of i (the nearest
+  // image's distance; without periodic axes that is the plain difference).
+  template <bool Periodic, class Visit>
+  WINNOW_HD_INLINE void scan(int first, int end, Vec3 xi, double ri, Visit& visit) const {
+    for (int j = first; j < end; ++j) {
+      const double cut = ri + radius[j] + skin;
+      const Vec3 d = Periodic ? box.minimum_image(xi - pos[j]) : xi - pos[j];
+      if (norm2(d) < cut * cut) visit(j);
+    }
+  }
+
+  // Own level: the 27 cells around i's cell c, partners after i (each pair once).
+  template <bool Periodic, class Cells, class Visit>
+  WINNOW_HD_INLINE void own_level(const Cells& find, int i, const int c[3], const int n[3], Vec3 xi, double ri,
+                                  Visit& visit) const {
     for (int dz = -1; dz <= 1; ++dz) {
-      const int z = wrap_bin(cz + dz, nz, box.periodic[2]);
+      const int z = wrap_bin(c[2] + dz, n[2], box.periodic[2]);
       if (z < 0) continue;
       for (int dy = -1; dy <= 1; ++dy) {
-        const int y = wrap_bin(cy + dy, ny, box.periodic[1]);
+        const int y = wrap_bin(c[1] + dy, n[1], box.periodic[1]);
         if (y < 0) continue;
         for (int dx = -1; dx <= 1; ++dx) {
-          const int x = wrap_bin(cx + dx, nx, box.periodic[0]);
+          const int x = wrap_bin(c[0] + dx, n[0], box.periodic[0]);
           if (x < 0) continue;
-          const unsigned c = (unsigned(z) * unsigned(ny) + unsigned(y)) * unsigned(nx) + unsigned(x);
-          const int end = cell_end[c];
-          for (int j = cell_start[c] > i + 1 ? cell_start[c] : i + 1; j < end; ++j) {
-            const double cut = ri + radius[j] + skin;
-            if (norm2(box.minimum_image(xi - pos[j])) < cut * cut) visit(j);
-          }
+          int begin, end;
+          if (!find(x, y, z, begin, end) || end <= i + 1) continue;
+          scan<Periodic>(begin > i + 1 ? begin : i + 1, end, xi, ri, visit);
         }
       }
+    }
+  }
+
+  // A coarser level: all partners in the cells [lo, hi] (wrapped on periodic axes).
+  template <bool Periodic, class Cells, class Visit>
+  WINNOW_HD_INLINE void coarser_level(const Cells& find, const int lo[3], const int hi[3], const int n[3], Vec3 xi,
+                                      double ri, Visit& visit) const {
+    for (int zz = lo[2]; zz <= hi[2]; ++zz) {
+      const int z = wrap_bin(zz, n[2], true);
+      for (int yy = lo[1]; yy <= hi[1]; ++yy) {
+        const int y = wrap_bin(yy, n[1], true);
+        for (int xx = lo[0]; xx <= hi[0]; ++xx) {
+          const int x = wrap_bin(xx, n[0], true);
+          int begin, end;
+          if (find(x, y, z, begin, end)) scan<Periodic>(begin, end, xi, ri, visit);
+        }
+      }
+    }
+  }
+
+  WINNOW_HD_INLINE DenseCells dense(int l) const {
+    return {cell_start, cell_end, lv.dense_offset[l], lv.dims[l][0], lv.dims[l][1]};
+  }
+  WINNOW_HD_INLINE HashedCells hashed(int l) const { return {cells, bucket_start, mask, l}; }
+
+  template <class Visit>
+  WINNOW_HD_INLINE void for_each_neighbor(int i, Visit&& visit) const {
+    if (box.any())
+      neighbors_of<true>(i, visit);
+    else
+      neighbors_of<false>(i, visit);
+  }
+
+  template <bool Periodic, class Visit>
+  WINNOW_HD_INLINE void neighbors_of(int i, Visit& visit) const {
+    const Vec3 xi = pos[i];
+    const double ri = radius[i];
+    const int a = int(key[i] >> kLevelShift);
+    int c[3];
+    cell_in(lv, a, xi, c);
+    if (lv.dense_offset[a] >= 0)
+      own_level<Periodic>(dense(a), i, c, lv.dims[a], xi, ri, visit);
+    else
+      own_level<Periodic>(hashed(a), i, c, lv.dims[a], xi, ri, visit);
+    // Coarser levels: partners j there have 2 r_j + skin <= h_b, so they lie
+    // within w = r_i + (h_b + skin) / 2 (< h_b) of i along each axis; that box
+    // spans at most 3 cells per axis, mostly 2. A small margin covers rounding.
+    const double xs[3] = {xi.x, xi.y, xi.z}, os[3] = {lv.origin.x, lv.origin.y, lv.origin.z};
+    for (int b = a + 1; b < lv.count; ++b) {
+      const double w = (ri + 0.5 * (lv.cell[b] + skin)) * (1.0 + 1e-9);
+      const double ws[3] = {lv.width[b].x, lv.width[b].y, lv.width[b].z};
+      const int* nb = lv.dims[b];
+      int lo[3], hi[3];
+      bool none = false;
+      for (int d = 0; d < 3; ++d) {
+        lo[d] = int(floor((xs[d] - w - os[d]) / ws[d]));
+        hi[d] = int(floor((xs[d] + w - os[d]) / ws[d]));
+        if (box.periodic[d]) {
+          if (hi[d] - lo[d] + 1 > nb[d]) {  // cannot happen (w < h_b, >= 3 cells); never visit a cell twice
+            lo[d] = 0;
+            hi[d] = nb[d] - 1;
+          }
+        } else {
+          lo[d] = lo[d] > 0 ? lo[d] : 0;
+          hi[d] = hi[d] < nb[d] - 1 ? hi[d] : nb[d] - 1;
+          none = none || lo[d] > hi[d];
+        }
+      }
+      if (none) continue;
+      if (lv.dense_offset[b] >= 0)
+        coarser_level<Periodic>(dense(b), lo, hi, nb, xi, ri, visit);
+      else
+        coarser_level<Periodic>(hashed(b), lo, hi, nb, xi, ri, visit);
     }
   }
 };
@@ -135,104 +307,184 @@ bool NeighborList::needs_rebuild(const Particles& p) const {
 void NeighborList::bin_and_sort(Particles& p, const std::uint8_t* remove, std::size_t n_keep) {
   const std::size_t n = p.size();
   const double inf = INFINITY;
-  const Bounds b = transform_reduce_index(n, ParticleBounds{p.pos.data(), p.radius.data()},
-                                          Bounds{{inf, inf, inf}, {-inf, -inf, -inf}, 0.0}, BoundsOp{});
+  const Bounds b = transform_reduce_index(n, ParticleBounds{p.pos.data(), p.radius.data(), remove},
+                                          Bounds{{inf, inf, inf}, {-inf, -inf, -inf}, inf, 0.0}, BoundsOp{});
   for (double v : {b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z})
     if (!std::isfinite(v))
       throw std::runtime_error("a particle position is not finite (NaN or infinity): the simulation has "
                                "become unstable; reduce the time step");
-  // Bins at least one cutoff wide; widened if the particles spread so far
-  // that a dense grid would need more than max(8n, 2^20) bins or the Morton
-  // code more than 31 bits.
-  double h = 2.0 * b.max_radius + skin_;
-  const double max_cells = std::fmax(8.0 * double(n), double(1 << 20));
-  // A periodic axis is tiled exactly by its bins, from the box's lo face.
-  const double box_lo[3] = {box_.lo.x, box_.lo.y, box_.lo.z}, box_hi[3] = {box_.hi.x, box_.hi.y, box_.hi.z};
-  const double part_lo[3] = {b.lo.x, b.lo.y, b.lo.z}, part_hi[3] = {b.hi.x, b.hi.y, b.hi.z};
-  double width[3], origin[3];
-  for (;;) {
-    for (int d = 0; d < 3; ++d) {
-      if (box_.periodic[d]) {
-        const double period = box_hi[d] - box_lo[d];
-        dims_[d] = int(std::fmin(std::floor(period / h), 1e9));
-        if (dims_[d] < 3)
-          throw std::invalid_argument(fmt::format(
-              "the periodic {} axis is {:.4g} m long, less than three neighbour bins of {:.4g} m (largest diameter "
-              "plus skin): make the periodic box longer or the skin smaller",
-              "xyz"[d], period, h));
-        width[d] = period / dims_[d];
-        origin[d] = box_lo[d];
-      } else {
-        dims_[d] = int(std::fmin(std::floor((part_hi[d] - part_lo[d]) / h), 1e9)) + 1;
-        width[d] = h;
-        origin[d] = part_lo[d];
-      }
-    }
-    const double cells = double(dims_[0]) * dims_[1] * dims_[2];
-    const int bits = bits_for(dims_[0]) + bits_for(dims_[1]) + bits_for(dims_[2]);
-    if (cells <= max_cells && bits <= 31) break;
-    h *= std::fmax(std::cbrt(cells / max_cells), 1.26) * 1.01;
-  }
-  bin_size_ = h;
-  bin_width_ = {width[0], width[1], width[2]};
-  grid_origin_ = {origin[0], origin[1], origin[2]};
+  plan_levels(p, remove, b.lo, b.hi, b.min_radius, b.max_radius);
 
   keys_.resize(n);
   order_.resize(n);
-  std::uint32_t* keys = keys_.data();
+  std::uint64_t* keys = keys_.data();
   int* order = order_.data();
   const Vec3* pos = p.pos.data();
-  const Vec3 o = grid_origin_;
-  const int nx = dims_[0], ny = dims_[1], nz = dims_[2];
-  const int bx = bits_for(nx), by = bits_for(ny), bz = bits_for(nz);
-  const Vec3 w = bin_width_;
-  auto bin_of = [=] WINNOW_HD(Vec3 x, int& cx, int& cy, int& cz) {
-    cx = int((x.x - o.x) / w.x);
-    cy = int((x.y - o.y) / w.y);
-    cz = int((x.z - o.z) / w.z);
-    cx = cx > 0 ? cx : 0;
-    cy = cy > 0 ? cy : 0;
-    cz = cz > 0 ? cz : 0;
-    cx = cx < nx ? cx : nx - 1;
-    cy = cy < ny ? cy : ny - 1;
-    cz = cz < nz ? cz : nz - 1;
-  };
+  const double* radius = p.radius.data();
+  const NeighborLevels lv = levels_;
+  const double skin = skin_;
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {
-    int cx, cy, cz;
-    bin_of(pos[i], cx, cy, cz);
-    // Particles to remove sort behind all others (Morton codes use <= 31 bits).
-    keys[i] = remove && remove[i] ? 0xFFFFFFFFu : morton_key(unsigned(cx), unsigned(cy), unsigned(cz), bx, by, bz);
+    const int l = level_of(lv, 2.0 * radius[i] + skin);
+    int c[3];
+    cell_in(lv, l, pos[i], c);
+    // Particles to remove sort behind all others.
+    keys[i] = remove && remove[i] ? kRemovedKey : cell_key(l, c[0], c[1], c[2]);
     order[i] = int(i);
   });
   stable_sort_by_key(keys, order, n);
   p.permute(order_);
   p.truncate(n_keep);
+  build_cell_table(p, n_keep);
+}
 
-  // Each bin's particles are now contiguous; record where, by row-major bin.
-  const std::size_t ncells = std::size_t(nx) * ny * nz;
-  cell_of_.resize(n_keep);
-  cell_start_.resize(ncells);
-  cell_end_.resize(ncells);
+void NeighborList::plan_levels(const Particles& p, const std::uint8_t* remove, Vec3 lo, Vec3 hi, double r_min,
+                               double r_max) {
+  // Candidate levels h_0 = 2 r_min + skin < ... < 2 r_max + skin, spaced by
+  // a constant factor as close to 2 as the count allows (1.7 to 2.8): below a
+  // spread of 2 in h a single level of the largest size, as for one size.
+  const double h_lo = 2.0 * r_min + skin_, h_hi = 2.0 * r_max + skin_;
+  const int cap = max_levels_ > 0 && max_levels_ < NeighborLevels::max_levels ? max_levels_ : NeighborLevels::max_levels;
+  int count = 1;
+  if (h_hi >= 2.0 * h_lo) count = 1 + int(std::lround(std::log2(h_hi / h_lo)));
+  count = count < cap ? count : cap;
+  NeighborLevels lv;
+  lv.count = count;
+  for (int l = 0; l < count; ++l)
+    lv.cell[l] = l + 1 == count ? h_hi : h_lo * std::pow(h_hi / h_lo, double(l) / double(count - 1));
+  if (count > 1) {  // drop the levels nobody lives in (a bimodal system keeps two)
+    const std::uint32_t used =
+        transform_reduce_index(p.size(), LevelMask{p.radius.data(), remove, lv, skin_}, 0u, OrOp{});
+    int kept = 0;
+    for (int l = 0; l < count; ++l)
+      if (used & (1u << l)) lv.cell[kept++] = lv.cell[l];
+    lv.count = kept > 0 ? kept : 1;
+  }
+  // Grids: a periodic axis is tiled exactly by whole cells from the box's lo
+  // face; an open axis starts at the particles' lower corner, with cells
+  // widened only where 2^20 of them would not span the particles.
+  const double box_lo[3] = {box_.lo.x, box_.lo.y, box_.lo.z}, box_hi[3] = {box_.hi.x, box_.hi.y, box_.hi.z};
+  const double part_lo[3] = {lo.x, lo.y, lo.z}, part_hi[3] = {hi.x, hi.y, hi.z};
+  double origin[3] = {0.0, 0.0, 0.0};
+  for (int l = 0; l < lv.count; ++l) {
+    const double h = lv.cell[l];
+    double width[3];
+    for (int d = 0; d < 3; ++d) {
+      if (box_.periodic[d]) {
+        const double period = box_hi[d] - box_lo[d];
+        lv.dims[l][d] = int(std::fmin(std::floor(period / h), double(kAxisCells)));
+        if (lv.dims[l][d] < 3)
+          throw std::invalid_argument(fmt::format(
+              "the periodic {} axis is {:.4g} m long, less than three neighbour bins of {:.4g} m (largest diameter "
+              "plus skin): make the periodic box longer or the skin smaller",
+              "xyz"[d], period, h));
+        width[d] = period / lv.dims[l][d];
+        origin[d] = box_lo[d];
+      } else {
+        const double extent = part_hi[d] - part_lo[d];
+        width[d] = std::fmax(h, extent / double(kAxisCells - 2));
+        lv.dims[l][d] = int(std::floor(extent / width[d])) + 1;
+        origin[d] = part_lo[d];
+      }
+    }
+    lv.width[l] = {width[0], width[1], width[2]};
+  }
+  lv.origin = {origin[0], origin[1], origin[2]};
+  // Dense cell arrays for the coarsest levels while they fit the budget.
+  const double budget = std::fmax(8.0 * double(p.size()), double(1 << 20));
+  double used_cells = 0.0;
+  dense_cells_ = 0;
+  any_hashed_ = false;
+  for (int l = lv.count - 1; l >= 0; --l) {
+    const double cells = double(lv.dims[l][0]) * double(lv.dims[l][1]) * double(lv.dims[l][2]);
+    if (used_cells + cells <= budget) {
+      lv.dense_offset[l] = dense_cells_;
+      dense_cells_ += std::int64_t(cells);
+      used_cells += cells;
+    } else {
+      lv.dense_offset[l] = -1;
+      any_hashed_ = true;
+    }
+  }
+  levels_ = lv;
+}
+
+void NeighborList::build_cell_table(const Particles& p, std::size_t n_keep) {
+  // Each cell's particles are contiguous in the sorted order. Dense levels
+  // record where, by cell number; hashed levels' runs are listed.
+  const std::uint64_t* keys = keys_.data();
+  const Vec3* pos = p.pos.data();
+  const NeighborLevels lv = levels_;
+  cell_start_.resize(std::size_t(dense_cells_));
+  cell_end_.resize(std::size_t(dense_cells_));
   cell_start_.fill_zero();
   cell_end_.fill_zero();
-  std::uint32_t* cell_of = cell_of_.data();
+  counts_.resize(n_keep);
+  int* head = counts_.data();
   int* start = cell_start_.data();
   int* end = cell_end_.data();
-  const Vec3* sorted = p.pos.data();
   parallel_for(n_keep, [=] WINNOW_HD(std::size_t k) {
-    int cx, cy, cz;
-    bin_of(sorted[k], cx, cy, cz);
-    const std::uint32_t c = (unsigned(cz) * unsigned(ny) + unsigned(cy)) * unsigned(nx) + unsigned(cx);
-    cell_of[k] = c;
-    if (k == 0 || keys[k] != keys[k - 1]) start[c] = int(k);
-    if (k + 1 == n_keep || keys[k] != keys[k + 1]) end[c] = int(k + 1);
+    const bool first = k == 0 || keys[k] != keys[k - 1], last = k + 1 == n_keep || keys[k + 1] != keys[k];
+    const int l = int(keys[k] >> kLevelShift);
+    head[k] = 0;
+    if (lv.dense_offset[l] < 0) {
+      head[k] = first;
+      return;
+    }
+    int c[3];
+    cell_in(lv, l, pos[k], c);
+    const std::int64_t q =
+        lv.dense_offset[l] + (std::int64_t(c[2]) * lv.dims[l][1] + c[1]) * std::int64_t(lv.dims[l][0]) + c[0];
+    if (first) start[q] = int(k);
+    if (last) end[q] = int(k + 1);
   });
+  int n_cells = 0;
+  if (any_hashed_) {
+    cell_index_.resize(n_keep);
+    int* index = cell_index_.data();
+    n_cells = exclusive_scan(head, index, n_keep);
+    cells_.resize(std::size_t(n_cells));
+    NeighborCell* cells = cells_.data();
+    parallel_for(n_keep, [=] WINNOW_HD(std::size_t k) {
+      if (lv.dense_offset[keys[k] >> kLevelShift] >= 0) return;
+      const int c = index[k] + head[k] - 1;  // index[k] counts the hashed runs that start before k
+      if (head[k]) {
+        cells[c].key = keys[k];
+        cells[c].begin = int(k);
+      }
+      if (k + 1 == n_keep || keys[k + 1] != keys[k]) cells[c].end = int(k + 1);
+    });
+  }
+  cells_.resize(std::size_t(n_cells));
+  // Group the hashed cells by bucket (two to four buckets per cell).
+  std::size_t buckets = 1;
+  while (buckets < 2 * std::size_t(n_cells) && buckets < (std::size_t(1) << 30)) buckets *= 2;
+  bucket_mask_ = std::uint64_t(buckets - 1);
+  bucket_start_.resize(buckets + 1);
+  if (n_cells == 0) {
+    bucket_start_.fill_zero();
+    return;
+  }
+  cell_bucket_.resize(std::size_t(n_cells));
+  cell_perm_.resize(std::size_t(n_cells));
+  int* bucket = cell_bucket_.data();
+  int* perm = cell_perm_.data();
+  const NeighborCell* cells = cells_.data();
+  const std::uint64_t mask = bucket_mask_;
+  parallel_for(std::size_t(n_cells), [=] WINNOW_HD(std::size_t c) {
+    bucket[c] = int(hash_key(cells[c].key) & mask);
+    perm[c] = int(c);
+  });
+  stable_sort_by_key(bucket, perm, std::size_t(n_cells));
+  permute_in_place(cells_, perm, cells_scratch_);
+  thrust::lower_bound(WINNOW_THRUST_POLICY, bucket, bucket + n_cells, thrust::counting_iterator<int>(0),
+                      thrust::counting_iterator<int>(int(buckets + 1)), bucket_start_.data());
 }
 
 void NeighborList::count_and_fill(Particles& p) {
   const std::size_t n = p.size();
-  const BinGrid grid{p.pos.data(), p.radius.data(), cell_of_.data(), cell_start_.data(), cell_end_.data(),
-                     dims_[0],     dims_[1],        dims_[2],        skin_,              box_};
+  const LevelGrid grid{p.pos.data(),       p.radius.data(),      keys_.data(), cell_start_.data(),
+                       cell_end_.data(),    cells_.data(),        bucket_start_.data(), bucket_mask_,
+                       levels_,             skin_,                box_};
   counts_.resize(n + 1);
   int* counts = counts_.data();
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {
@@ -285,13 +537,15 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
       const int j = part[k];
       const int oi = order[i], oj = order[j];
       if (oi < old_n && oj < old_n) {
-        // The old list stored the pair in the row of whichever came first.
+        // The old list stored the pair in the row of whichever came first
+        // (also across levels: a finer level sorts before a coarser one).
         const int row = oi < oj ? oi : oj;
         const std::int64_t want = oi < oj ? ids[j] : ids[i];
         for (int q = old_rows[row]; q < old_rows[row + 1]; ++q)
           if (old_pid[q] == want) {
             // Springs are stored as seen from the row's particle; a pair
-            // whose order flipped sees them reversed.
+            // whose order flipped (the two re-sorted past each other, or a
+            // change of levels after insertion or removal) sees them reversed.
             const double sign = row == oi ? 1.0 : -1.0;
             s = sign * old_sh[q];
             r = sign * old_rs[q];
@@ -320,6 +574,7 @@ void NeighborList::build_reverse(std::size_t n) {
 }
 
 void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t* remove, std::size_t removed) {
+  const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n = p.size();
   if (removed > n) throw std::invalid_argument("asked to remove more particles than there are");
   if (n > std::size_t(2147483647)) throw std::runtime_error("more than 2^31 particles are not supported");
@@ -334,6 +589,7 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   }
   const std::size_t n_keep = n - removed;
   if (n_keep == 0) {
+    levels_ = NeighborLevels{};
     p.truncate(0);
     walls.clear();
     row_start.resize(1);
@@ -363,6 +619,8 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   pos_at_build_ = p.pos;
   built_ = true;
   ++rebuilds_;
+  device_synchronize("neighbour-list rebuild");
+  build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 NeighborListState NeighborList::save() const {

@@ -1,13 +1,37 @@
 #pragma once
-// Neighbour search on uniform bins (side = largest diameter + skin).
-// Particles are binned by a radix sort of their bin's Z-order (Morton)
-// index, which also keeps spatial neighbours close in memory. The half list
-// (j > i in sorted order) holds every pair within r_i + r_j + skin and is
-// rebuilt only when some particle has moved more than half the skin since
-// the last build. Contact history moves to the new list by partner id.
+// Neighbour search on a hierarchy of grids (Ogarko & Luding 2012, "A fast
+// multilevel algorithm for contact detection of arbitrarily polydisperse
+// objects", Comput. Phys. Commun. 183, 931). Level l has cubic cells of side
+// h_l, h_0 = smallest diameter + skin < h_1 < ... < largest diameter + skin,
+// growing by a constant factor near 2 (1.7 to 2.8); levels no particle uses
+// are dropped (a bimodal system keeps two, of exactly its two cutoffs), and a
+// monodisperse system (or any spread of h below 2) has exactly one level, the
+// uniform bins of before. Each particle lives in the finest level whose cell
+// fits its own cutoff 2 r + skin.
+//
+// Particles are sorted by (level, Z-order (Morton) index of their cell in
+// their level): each level's particles form one block, spatially ordered
+// inside, so a row's partners come from at most one stream per level, and
+// every particle of a finer level comes before every particle of a coarser
+// one. A particle searches the 27 cells around it in its own level (pairs
+// j > i, as before) and, in every coarser level, the cells that can hold a
+// partner within r_i + r_j + skin (at most 27, mostly 8 to 12). Cross-level
+// pairs are found only from the finer particle's side, which is the one
+// with the lower index: so every pair of the half list still has j > i, and
+// the row owner of a pair is the partner that comes first in the sorted order.
+// A level's cells are looked up in dense arrays (one entry per cell, as the
+// uniform bins were) while all dense levels together have at most
+// max(8 n, 2^20) cells, coarsest first; a level beyond that (a fine level
+// over a large domain) finds its occupied cells through a hash table built
+// by sorting (no atomics), so it costs memory only for its particles.
+//
+// The half list holds every pair within r_i + r_j + skin exactly once and is
+// rebuilt only when some particle has moved more than half the skin since the
+// last build. Contact history moves to the new list by partner id.
 #include <cstdint>
 
 #include "core/device_array.hpp"
+#include "core/vec3.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/dem_state.hpp"
 #include "dem/particles.hpp"
@@ -16,20 +40,43 @@
 
 namespace winnow {
 
+// The grid levels of one build (plain data, handed to kernels by value).
+struct NeighborLevels {
+  static constexpr int max_levels = 12;
+  int count = 0;
+  Vec3 origin;                  // shared by all levels: the particles' lower corner or the periodic box's lo face
+  double cell[max_levels] = {};  // h_l: the largest cutoff 2 r + skin level l takes
+  Vec3 width[max_levels];       // cell widths per axis, >= h_l (a periodic axis is tiled exactly)
+  int dims[max_levels][3] = {};
+  // Where level l's cells are found: >= 0, the offset of its row-major block
+  // in the dense cell arrays; -1, through the hash table of occupied cells.
+  std::int64_t dense_offset[max_levels] = {};
+};
+
+// One occupied cell: its key (level and Morton index) and its particles [begin, end).
+struct NeighborCell {
+  std::uint64_t key;
+  int begin, end;
+};
+
 class NeighborList {
  public:
   // rebuild() throws std::invalid_argument if a periodic axis of `box` is
-  // shorter than three bins (the 27-bin search would meet an image twice).
-  NeighborList(double skin, const PeriodicBox& box) : skin_(skin), box_(box) {}
+  // shorter than three cells of the coarsest level (largest diameter plus
+  // skin; the 27-cell search would meet an image twice). `max_levels` caps
+  // the number of grid levels: 0 chooses them from the sizes, 1 forces one
+  // level of bins of the largest size (the search before levels existed).
+  NeighborList(double skin, const PeriodicBox& box, int max_levels = 0)
+      : skin_(skin), box_(box), max_levels_(max_levels) {}
 
   // True before the first build and once the largest displacement since the
   // last build exceeds skin/2.
   bool needs_rebuild(const Particles& p) const;
 
-  // Sorts the particles by bin (permuting them and their wall contacts),
-  // builds the list and carries the pair history over. Particles flagged in
-  // `remove` (kernel memory, one byte per particle; `removed` of them) are
-  // dropped on the way.
+  // Sorts the particles by level and cell (permuting them and their wall
+  // contacts), builds the list and carries the pair history over. Particles
+  // flagged in `remove` (kernel memory, one byte per particle; `removed` of
+  // them) are dropped on the way.
   void rebuild(Particles& p, WallContacts& walls, const std::uint8_t* remove = nullptr, std::size_t removed = 0);
 
   // Copies the list as built (for checkpoints) and puts such a copy back.
@@ -39,7 +86,14 @@ class NeighborList {
   double skin() const { return skin_; }
   std::size_t pair_count() const { return partner.size(); }
   long rebuild_count() const { return rebuilds_; }
-  double bin_size() const { return bin_size_; }
+  // Cell side of the coarsest level (largest diameter + skin).
+  double bin_size() const { return levels_.count ? levels_.cell[levels_.count - 1] : 0.0; }
+  // The levels of the last build (count 0 before the first).
+  const NeighborLevels& levels() const { return levels_; }
+  int level_count() const { return levels_.count; }
+  // Wall-clock seconds spent in rebuild() so far (host timer; the end of
+  // each rebuild waits for the device).
+  double build_seconds() const { return build_seconds_; }
 
   // Half list in CSR form, row i = pairs (i, j) with j > i.
   DeviceArray<int> row_start;  // n + 1
@@ -66,6 +120,8 @@ class NeighborList {
   // Building blocks of rebuild(); public only because CUDA's extended
   // lambdas may not live in private member functions.
   void bin_and_sort(Particles& p, const std::uint8_t* remove, std::size_t n_keep);
+  void plan_levels(const Particles& p, const std::uint8_t* remove, Vec3 lo, Vec3 hi, double r_min, double r_max);
+  void build_cell_table(const Particles& p, std::size_t n_keep);
   void count_and_fill(Particles& p);
   void carry_history(const DeviceArray<int>& old_row_start, const DeviceArray<std::int64_t>& old_partner_id,
                      const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling, const Particles& p);
@@ -74,17 +130,25 @@ class NeighborList {
  private:
   double skin_;
   PeriodicBox box_;
+  int max_levels_;
   bool built_ = false;
   long rebuilds_ = 0;
-  double bin_size_ = 0.0;
-  Vec3 bin_width_;
-  Vec3 grid_origin_;
-  int dims_[3] = {0, 0, 0};
+  double build_seconds_ = 0.0;
+  NeighborLevels levels_;
   DeviceArray<Vec3> pos_at_build_;
-  DeviceArray<std::uint32_t> keys_;  // Morton code of each particle's bin
-  DeviceArray<std::uint32_t> cell_of_;
+  DeviceArray<std::uint64_t> keys_;  // (level, Morton index of the cell) of each particle, sorted
   DeviceArray<int> order_;
+  // Dense levels: particles of cell c are [cell_start_[c], cell_end_[c]).
   DeviceArray<int> cell_start_, cell_end_;
+  std::int64_t dense_cells_ = 0;
+  bool any_hashed_ = false;
+  // Occupied cells of the hashed levels, grouped by hash bucket: the cells
+  // of bucket b are cells_[bucket_start_[b] .. bucket_start_[b + 1]).
+  DeviceArray<NeighborCell> cells_;
+  DeviceArray<int> bucket_start_;
+  std::uint64_t bucket_mask_ = 0;
+  DeviceArray<NeighborCell> cells_scratch_;
+  DeviceArray<int> cell_index_, cell_bucket_, cell_perm_;
   DeviceArray<int> counts_;
 };
 
