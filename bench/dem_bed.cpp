@@ -46,13 +46,7 @@ Bed make_bed(long n) {
     b.particles.add(x, {}, r, m.density, 0, k);
   }
   const Vec3 hi{0.384, 0.384, height};
-  for (int d = 0; d < 3; ++d)
-    for (Vec3 p : {Vec3{}, hi}) {
-      Wall w;
-      w.point = p;
-      w.normal = d == 0 ? Vec3{1, 0, 0} : (d == 1 ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
-      b.walls.push_back(w);
-    }
+  b.walls = box_planes({}, hi, 0);
   return b;
 }
 

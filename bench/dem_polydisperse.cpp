@@ -123,13 +123,7 @@ Bed make_bed(long n, double small_fraction, long layers) {
     for (const Vec3& x : sites) b.particles.add(x, {}, kSmallRadius, m.density, 0, b.large + placed++);
   }
   const Vec3 hi{side, side, top + kLargeRadius + 0.01};
-  for (int d = 0; d < 3; ++d)
-    for (Vec3 p : {Vec3{}, hi}) {
-      Wall w;
-      w.point = p;
-      w.normal = d == 0 ? Vec3{1, 0, 0} : (d == 1 ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
-      b.walls.push_back(w);
-    }
+  b.walls = box_planes({}, hi, 0);
   return b;
 }
 

@@ -3,6 +3,8 @@
 // axis-aligned boxes and cylinders (particles inside or outside). A box
 // container is six infinite planes (see the case reader). Each wall has its own material; wall contacts use the same contact
 // law with the wall as a partner of infinite radius and mass.
+#include <vector>
+
 #include "core/hd.hpp"
 #include "core/vec3.hpp"
 #include "dem/rigid_motion.hpp"
@@ -51,6 +53,24 @@ inline Wall place_wall(const Wall& initial, double t) {
   w.lo = initial.lo + shift;
   w.hi = initial.hi + shift;
   return w;
+}
+
+// The six faces of the axis-aligned box [lo, hi] as infinite planes (a
+// container: particles inside), moving together with `motion`.
+inline std::vector<Wall> box_planes(Vec3 lo, Vec3 hi, int material, const RigidMotion& motion = {}) {
+  std::vector<Wall> planes;
+  const Vec3 normals[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (int d = 0; d < 3; ++d)
+    for (const Vec3& p : {lo, hi}) {
+      Wall w;
+      w.kind = WallKind::plane;
+      w.material = material;
+      w.point = p;
+      w.normal = normals[d];
+      w.motion = motion;
+      planes.push_back(w);
+    }
+  return planes;
 }
 
 // Sphere against a cylinder's mantle, treated like a plane at the contact

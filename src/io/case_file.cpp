@@ -78,20 +78,6 @@ void read_pairs(TableReader& top, DemCase& c, const MaterialIndex& index) {
   }
 }
 
-void add_box_planes(DemCase& c, Vec3 lo, Vec3 hi, int material, const RigidMotion& motion) {
-  const Vec3 normals[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-  for (int d = 0; d < 3; ++d)
-    for (const Vec3& p : {lo, hi}) {
-      Wall w;
-      w.kind = WallKind::plane;
-      w.material = material;
-      w.point = p;
-      w.normal = normals[d];
-      w.motion = motion;
-      c.walls.push_back(w);
-    }
-}
-
 // Optional rotation of a wall or mesh: angular velocity (rad/s, a vector)
 // about an axis through `pivot` (default: the given point).
 void read_rotation(TableReader& r, RigidMotion& motion, Vec3 default_pivot) {
@@ -143,7 +129,7 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
       if (!(hi.x > lo.x && hi.y > lo.y && hi.z > lo.z)) r.fail("max", "must exceed min in every axis");
       if (type == "box") {
         read_rotation(r, w.motion, 0.5 * (lo + hi));
-        add_box_planes(c, lo, hi, material, w.motion);
+        for (const Wall& plane : box_planes(lo, hi, material, w.motion)) c.walls.push_back(plane);
       } else {
         if (r.has("angular_velocity"))
           r.fail("angular_velocity", "a solid_box stays axis-aligned and may only translate; use a [[mesh]] to rotate one");
