@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "io/case_file.hpp"
+#include "io/checkpoint.hpp"
 #include "io/dem_run.hpp"
 #include "io/coupled_run.hpp"
 #include "protocol/dem_server.hpp"
@@ -19,6 +20,15 @@ int run_dem(const std::string& case_path, const winnow::RunOptions& options) {
 int serve_dem(const std::string& case_path, const winnow::ServeOptions& options) {
   const winnow::DemCase c = winnow::read_dem_case(case_path);
   return winnow::serve_dem_case(c, options, stdout);
+}
+
+// One "key value" line each, for people and for scripts (run-coupled
+// --restart reads time_s).
+int describe_checkpoint(const std::string& path) {
+  const winnow::DemState s = winnow::read_checkpoint(path);
+  std::printf("time_s %.17g\nsteps %ld\ntime_step_s %.17g\nparticles %zu\nfluid_forces %s\n", s.time, s.steps,
+              s.time_step, s.particles.size(), s.fluid.present ? "yes" : "no");
+  return 0;
 }
 
 int run_coupled(const std::string& case_path, const winnow::CoupledRunOptions& options) {
@@ -70,8 +80,16 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   run_cmd->add_flag("!--no-plots", run_options.plots, "Do not write the PNG plots of the monitors at the end");
 
+  std::string checkpoint_path;
+  CLI::App* checkpoint_cmd = app.add_subcommand(
+      "checkpoint", "Print a checkpoint's time, step count, DEM step and particle count (after checking it)");
+  checkpoint_cmd->add_option("file", checkpoint_path, "Checkpoint (OUTPUT/checkpoint.wnc)")
+      ->required()
+      ->check(CLI::ExistingFile);
+
   CLI11_PARSE(app, argc, argv);
   try {
+    if (checkpoint_cmd->parsed()) return describe_checkpoint(checkpoint_path);
     if (run_cmd->parsed()) return run_coupled(run_case, run_options);
     if (serve_cmd->parsed()) return serve_dem(serve_case, serve);
     if (dem->parsed()) {

@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -97,6 +98,12 @@ std::string wait_for_address(const fs::path& file, const Process& server) {
   return "";
 }
 
+std::string fmt_time(double t) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", t);
+  return text;
+}
+
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("winnow_link_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(d);
@@ -173,6 +180,110 @@ TEST(Link, ClientKilledMidRunLeavesACheckpoint) {
   const winnow::DemState state = winnow::read_checkpoint((dir / "out" / "checkpoint.wnc").string());
   EXPECT_NEAR(state.time, 5 * 2e-4, 1e-12);
   EXPECT_EQ(state.particles.size(), 512u);
+  fs::remove_all(dir);
+}
+
+namespace {
+
+// The example's case with an outlet that takes the lattice's top layer (64
+// beads, centres at 16.5 mm give or take the 0.1 mm jitter) in the first
+// DEM step.
+fs::path case_with_top_outlet(const fs::path& dir) {
+  const fs::path file = dir / "case.toml";
+  std::ofstream(file) << read_text(kCase)
+                      << "\n[[outlet]]\nname = \"top\"\ntype = \"plane\"\npoint = [0.0, 0.0, 0.0155]\n"
+                         "normal = [0.0, 0.0, 1.0]\n";
+  return file;
+}
+
+// `steps` coupled steps from `start_time`, the server restarted from
+// `restart` when it is not empty; both sides must exit 0. Returns what the
+// client printed.
+std::string run_steps(const fs::path& dir, const fs::path& case_file, const fs::path& out, int steps,
+                      double start_time, const fs::path& restart = {}) {
+  std::vector<std::string> argv{WINNOW_BINARY, "dem", "serve", case_file.string(), "--address-file",
+                                (dir / "address").string(), "-o", out.string()};
+  if (!restart.empty()) argv.insert(argv.end(), {"--restart", restart.string()});
+  fs::remove(dir / "address");
+  const Process server = spawn(argv, dir, "server");
+  const std::string address = wait_for_address(dir / "address", server);
+  if (address.empty()) return "";
+  const Process client = spawn({WINNOW_EXAMPLE_CLIENT, address, "--steps", std::to_string(steps), "--start-time",
+                                fmt_time(start_time)},
+                               dir, "client");
+  const int client_status = wait_for(client, 120.0);
+  const int server_status = wait_for(server, 30.0);
+  EXPECT_TRUE(WIFEXITED(client_status) && WEXITSTATUS(client_status) == 0) << read_text(client.err);
+  EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) == 0) << read_text(server.err);
+  return read_text(client.out);
+}
+
+// The "gas force on the bed ..." the client printed for `step`.
+std::string gas_force_at(const std::string& out, int step) {
+  char head[32];
+  std::snprintf(head, sizeof head, "step %4d ", step);
+  const auto line = out.find(head);
+  if (line == std::string::npos) return "step " + std::to_string(step) + " not printed";
+  const auto at = out.find("gas force on the bed", line);
+  return out.substr(at, out.find(" N ", at) - at);
+}
+
+std::vector<std::vector<double>> csv_rows(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+// A coupled run stopped at step 10 and restarted from the server's
+// checkpoint (whose DEM step is the CFD step over the sub-steps, not the
+// case's own) ends at step 20 in the same state, bit for bit, as a run that
+// went straight through, and returns the same sources at step 20 (to the
+// digits the client prints). The server's
+// outlets.csv counts the 64 beads the outlet takes, once: a row at the end
+// of each part (the frame interval, 0.01 s, is longer than the run).
+TEST(Link, RestartedServerContinuesTheRunBitIdentical) {
+  const fs::path dir = fresh_dir("restart");
+  const fs::path case_file = case_with_top_outlet(dir);
+  const std::string straight = run_steps(dir, case_file, dir / "straight", 20, 0.0);
+  run_steps(dir, case_file, dir / "parts", 10, 0.0);
+  const std::string resumed = run_steps(dir, case_file, dir / "parts", 10, 10 * 2e-4, dir / "parts" / "checkpoint.wnc");
+  EXPECT_EQ(gas_force_at(resumed, 10), gas_force_at(straight, 20));
+  EXPECT_NE(gas_force_at(straight, 20), "gas force on the bed 0.000000e+00");
+  const winnow::DemState a = winnow::read_checkpoint((dir / "straight" / "checkpoint.wnc").string());
+  const winnow::DemState b = winnow::read_checkpoint((dir / "parts" / "checkpoint.wnc").string());
+  EXPECT_EQ(a.steps, 240);
+  EXPECT_EQ(b.steps, a.steps);
+  EXPECT_EQ(b.time, a.time);
+  ASSERT_EQ(a.particles.size(), 512u - 64u);
+  ASSERT_EQ(b.particles.size(), a.particles.size());
+  EXPECT_EQ(a.particles.id, b.particles.id);
+  EXPECT_EQ(std::memcmp(a.particles.pos.data(), b.particles.pos.data(), a.particles.size() * sizeof(winnow::Vec3)), 0);
+  EXPECT_EQ(std::memcmp(a.particles.vel.data(), b.particles.vel.data(), a.particles.size() * sizeof(winnow::Vec3)), 0);
+  EXPECT_EQ(std::memcmp(a.particles.omega.data(), b.particles.omega.data(), a.particles.size() * sizeof(winnow::Vec3)),
+            0);
+  EXPECT_EQ(b.outlet_count, std::vector<long>{64});
+  const double bead_mass = 2500.0 * M_PI / 6.0 * 8e-9;
+  // time, count, mass, total count, total mass: the first part's last row,
+  // then the second's, which took nothing more.
+  const auto rows = csv_rows(dir / "parts" / "outlets.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_NEAR(rows[0][0], 0.002, 1e-12);
+  EXPECT_EQ(rows[0][1], 64.0);
+  EXPECT_NEAR(rows[0][2], 64 * bead_mass, 1e-9 * 64 * bead_mass);
+  EXPECT_NEAR(rows[1][0], 0.004, 1e-12);
+  EXPECT_EQ(rows[1][1], 0.0);
+  EXPECT_EQ(rows[1][3], 64.0);
+  EXPECT_EQ(csv_rows(dir / "straight" / "outlets.csv").back()[3], 64.0);
   fs::remove_all(dir);
 }
 

@@ -128,6 +128,40 @@ TEST(Outlets, RemovalLeavesTheRestUndisturbed) {
   EXPECT_DOUBLE_EQ(copy.outlet_totals().mass[0], kept.outlet_totals().mass[0]);
 }
 
+namespace {
+
+RunSummary run_quietly(const DemCase& c, const RunOptions& o) {
+  std::FILE* quiet = std::fopen("/dev/null", "w");
+  const RunSummary r = run_dem_case(c, o, quiet);
+  std::fclose(quiet);
+  return r;
+}
+
+// outlets.csv of one outlet: header, row times, the sum of the per-row
+// counts and the last row's total.
+struct OutletRows {
+  std::string header;
+  std::vector<double> times;
+  long sum = 0, last_total = -1;
+};
+
+OutletRows read_outlet_rows(const std::string& file) {
+  OutletRows out;
+  std::ifstream csv(file);
+  std::getline(csv, out.header);
+  for (std::string line; std::getline(csv, line);) {
+    double t, mass, total_mass;
+    long count;
+    EXPECT_EQ(std::sscanf(line.c_str(), "%lf,%ld,%lf,%ld,%lf", &t, &count, &mass, &out.last_total, &total_mass), 5)
+        << line;
+    out.times.push_back(t);
+    out.sum += count;
+  }
+  return out;
+}
+
+}  // namespace
+
 // Through `winnow dem`: outlets.csv has a row per interval whose counts add
 // up to the totals.
 TEST(Outlets, CsvRowsAddUpToTheTotals) {
@@ -159,24 +193,28 @@ interval = 0.05
   const DemCase c = read_dem_case((dir / "case.toml").string());
   RunOptions o;
   o.output_directory = (dir / "out").string();
-  std::FILE* quiet = std::fopen("/dev/null", "w");
-  const RunSummary r = run_dem_case(c, o, quiet);
-  std::fclose(quiet);
-  std::ifstream csv(o.output_directory + "/outlets.csv");
-  std::string line;
-  std::getline(csv, line);
-  EXPECT_EQ(line, "time_s,floor_count,floor_mass_kg,floor_total_count,floor_total_mass_kg");
-  long rows = 0, sum = 0, total = -1;
-  while (std::getline(csv, line)) {
-    double t, mass, total_mass;
-    long count;
-    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%ld,%lf,%ld,%lf", &t, &count, &mass, &total, &total_mass), 5) << line;
-    sum += count;
-    ++rows;
-  }
-  EXPECT_EQ(rows, 6);  // 0.05 ... 0.3
+  const RunSummary r = run_quietly(c, o);
+  const OutletRows rows = read_outlet_rows(o.output_directory + "/outlets.csv");
+  EXPECT_EQ(rows.header, "time_s,floor_count,floor_mass_kg,floor_total_count,floor_total_mass_kg");
+  EXPECT_EQ(rows.times.size(), 6u);  // 0.05 ... 0.3
   // 0.5 g t^2 = 0.441 m at 0.3 s: all ten have fallen through.
-  EXPECT_EQ(total, 10);
-  EXPECT_EQ(sum, 10);
+  EXPECT_EQ(rows.last_total, 10);
+  EXPECT_EQ(rows.sum, 10);
   EXPECT_EQ(r.final_state.particle_contacts, 0);
+
+  // A run that went on past its checkpoint at 0.15 s, restarted from it:
+  // the rows after 0.15 s are written once, not twice, and still add up.
+  o.output_directory = (dir / "again").string();
+  o.end_time = 0.15;
+  run_quietly(c, o);
+  std::filesystem::copy_file(dir / "again" / "checkpoint.wnc", dir / "at_0.15.wnc",
+                             std::filesystem::copy_options::overwrite_existing);
+  o.end_time = 0.3;
+  o.restart_file = (dir / "at_0.15.wnc").string();
+  run_quietly(c, o);  // to 0.3 s
+  run_quietly(c, o);  // from 0.15 s again
+  const OutletRows again = read_outlet_rows(o.output_directory + "/outlets.csv");
+  EXPECT_EQ(again.times, rows.times);
+  EXPECT_EQ(again.sum, 10);
+  EXPECT_EQ(again.last_total, 10);
 }

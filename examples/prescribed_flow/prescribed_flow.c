@@ -15,7 +15,8 @@
  * the solid volume the cells hold (the sum of (1 - void fraction) x volume).
  *
  * Options: --steps N (default 100), --velocity U (interstitial, m/s, default
- * 0.5), --kill-at-step K (the process kills itself before sending step K's
+ * 0.5), --start-time T (s, default 0: the clock of a server restarted from a
+ * checkpoint, whose time it must match), --kill-at-step K (the process kills itself before sending step K's
  * fields: used by the test suite to check how the server copes).
  */
 #include <math.h>
@@ -80,14 +81,15 @@ static int fail(winnow_client* c, const char* what, int rc) {
 
 int main(int argc, char** argv) {
   long steps = 100, kill_at = -1;
-  double u = 0.5;
+  double u = 0.5, start_time = 0.0;
   if (argc < 2) {
-    fprintf(stderr, "usage: %s ADDRESS [--steps N] [--velocity U] [--kill-at-step K]\n", argv[0]);
+    fprintf(stderr, "usage: %s ADDRESS [--steps N] [--velocity U] [--start-time T] [--kill-at-step K]\n", argv[0]);
     return 2;
   }
   for (int a = 2; a + 1 < argc; a += 2) {
     if (!strcmp(argv[a], "--steps")) steps = atol(argv[a + 1]);
     else if (!strcmp(argv[a], "--velocity")) u = atof(argv[a + 1]);
+    else if (!strcmp(argv[a], "--start-time")) start_time = atof(argv[a + 1]);
     else if (!strcmp(argv[a], "--kill-at-step")) kill_at = atol(argv[a + 1]);
     else {
       fprintf(stderr, "prescribed_flow: unknown option %s\n", argv[a]);
@@ -104,9 +106,9 @@ int main(int argc, char** argv) {
   winnow_client* c = NULL;
   int rc = winnow_connect(argv[1], &options, &c);
   if (rc) return fail(c, "connect", rc);
-  if ((rc = winnow_send_mesh(c, 0, N, centres, volumes, time_step, 0.0, void_fraction))) return fail(c, "mesh", rc);
+  if ((rc = winnow_send_mesh(c, 0, N, centres, volumes, time_step, start_time, void_fraction))) return fail(c, "mesh", rc);
   memset(source, 0, sizeof source);
-  report(c, 0, 0.0);
+  report(c, 0, start_time);
   for (long k = 1; k <= steps; ++k) {
     if (k == kill_at) raise(SIGKILL);
     rc = winnow_exchange(c, k, air_density, air_viscosity, time_step, velocity, velocity_gradient, pressure_gradient,

@@ -55,8 +55,42 @@ void FluidCoupling::set_mesh(const FluidMesh& mesh, double fluid_time_step) {
   cells_.set_mesh(mesh);
   centre_.assign(mesh.centres);
   have_fluid_ = false;
-  zero_forces();
+  if (restored_) {
+    // The hosts only seed the cell search, but must be cells of this mesh.
+    std::vector<int> host = forces_.host_cell.to_host();
+    for (int& c : host)
+      if (c < 0 || std::size_t(c) >= mesh.size()) c = 0;
+    forces_.host_cell.assign(host);
+  } else {
+    zero_forces();
+  }
   evaluate_cells();
+}
+
+void FluidCoupling::save(DemState& state) const {
+  FluidForceState& f = state.fluid;
+  f.present = true;
+  f.host_cell = forces_.host_cell.to_host();
+  f.drag_force = forces_.drag_force.to_host();
+  f.fluid_velocity = forces_.fluid_velocity.to_host();
+  f.drag_coefficient = forces_.drag_coefficient.to_host();
+  f.void_fraction = forces_.void_fraction.to_host();
+}
+
+void FluidCoupling::restore(const FluidForceState& f) {
+  if (!f.present) return;
+  const std::size_t n = dem_.particles().size();
+  for (std::size_t len : {f.host_cell.size(), f.drag_force.size(), f.fluid_velocity.size(), f.drag_coefficient.size(),
+                          f.void_fraction.size()})
+    if (len != n)
+      throw std::invalid_argument(
+          fmt::format("the checkpoint's fluid forces are for {} particles, but it holds {}", len, n));
+  forces_.host_cell.assign(f.host_cell);
+  forces_.drag_force.assign(f.drag_force);
+  forces_.fluid_velocity.assign(f.fluid_velocity);
+  forces_.drag_coefficient.assign(f.drag_coefficient);
+  forces_.void_fraction.assign(f.void_fraction);
+  restored_ = true;
 }
 
 void FluidCoupling::set_time_step(double fluid_time_step) {
@@ -110,7 +144,10 @@ void FluidCoupling::set_fluid(const FluidState& state) {
   pressure_gradient_.assign(state.pressure_gradient);
   const bool first = !have_fluid_;
   have_fluid_ = true;
-  if (first) dem_.recompute_forces();  // the first half kick must see the fluid too
+  // The first half kick must see the fluid too; after a restore it uses the
+  // forces the run had, which did.
+  if (first && !restored_) dem_.recompute_forces();
+  restored_ = false;
 }
 
 void FluidCoupling::advance() {

@@ -83,6 +83,15 @@ class FluidCoupling {
   void evaluate_cells();
   const CellCouplingResult& cell_results() const { return cells_out_; }
 
+  // The per-particle fluid forces, for a checkpoint (state.fluid), and back
+  // after the DEM system has restored the particles, before set_mesh: then
+  // set_mesh keeps them (its cell results carry the sources) and the first
+  // set_fluid does not recompute the particles' forces (they are the run's).
+  // restore throws std::invalid_argument for arrays that do not match the
+  // particles.
+  void save(DemState& state) const;
+  void restore(const FluidForceState& state);
+
   void enable_timing(bool on) { timing_ = on; }
   const CouplingTimings& timings() const { return timings_; }
 
@@ -113,6 +122,7 @@ class FluidCoupling {
   FluidMesh mesh_;
   CellLocator locator_;
   bool have_fluid_ = false;
+  bool restored_ = false;  // forces_ came from a checkpoint (restore)
   FluidState state_;
   DeviceArray<Vec3> centre_, velocity_, pressure_gradient_;
   DeviceArray<Mat3> velocity_gradient_;

@@ -29,6 +29,19 @@ struct WallContactsState {
   std::vector<MeshContactSlot> mesh_slots;  // kMeshContactSlots per particle, or none without meshes
 };
 
+// The coupled DEM server's per-particle fluid forces of its last
+// evaluation (current order, ParticleFluidForces in coupling/fluid_force.hpp),
+// so that a restarted coupled run resumes where it stopped: the first
+// results it returns carry the sources, and the first sub-step kicks with
+// the forces the run had. Absent (present = false) in a DEM-only run's
+// checkpoint.
+struct FluidForceState {
+  bool present = false;
+  std::vector<int> host_cell;
+  std::vector<Vec3> drag_force, fluid_velocity;
+  std::vector<double> drag_coefficient, void_fraction;
+};
+
 struct DemState {
   double time = 0.0;
   long steps = 0;
@@ -41,6 +54,7 @@ struct DemState {
   std::int64_t next_id = 0;
   std::vector<Vec3> wall_positions;  // point, lo, hi of each wall (they may move)
   std::vector<std::string> insertion_states;  // Inserter::state() of each
+  FluidForceState fluid;
 };
 
 }  // namespace winnow

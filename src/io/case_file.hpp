@@ -17,6 +17,7 @@ struct OutputSettings {
   double progress_interval = 2.0;   // wall-clock seconds between progress lines
   double checkpoint_interval = 0.0; // simulated seconds between checkpoints; 0 = at the end only
   double outlet_interval = 0.0;     // simulated seconds between outlets.csv rows; 0 = the frame interval
+  double outlet_row_interval() const { return outlet_interval > 0.0 ? outlet_interval : interval; }
 };
 
 // The DEM server's side of the coupling link (docs/protocol.md).

@@ -99,6 +99,8 @@ class Reader {
     return v;
   }
 
+  bool has(const char* tag) const { return sections_.count(tag) != 0; }
+
   [[noreturn]] void fail(const std::string& why) const {
     throw CheckpointError(fmt::format("cannot restart from {}: {}", path_, why));
   }
@@ -164,6 +166,13 @@ void write_checkpoint(const std::string& path, const DemState& s) {
   std::string joined;
   for (const std::string& ins : s.insertion_states) joined += ins + '\n';
   w.section("ins.state", std::vector<char>(joined.begin(), joined.end()));
+  if (s.fluid.present) {
+    w.section("f.host_cell", s.fluid.host_cell);
+    w.section("f.drag", s.fluid.drag_force);
+    w.section("f.velocity", s.fluid.fluid_velocity);
+    w.section("f.drag_k", s.fluid.drag_coefficient);
+    w.section("f.void_frac", s.fluid.void_fraction);
+  }
   write_file_atomically(path, w.finish(), Durability::synced);
 }
 
@@ -231,6 +240,18 @@ DemState read_checkpoint(const std::string& path) {
     }
     s.insertion_states.push_back(one);
     one.clear();
+  }
+  if (r.has("f.drag")) {  // written by a coupled server
+    FluidForceState& f = s.fluid;
+    f.present = true;
+    f.host_cell = r.get<int>("f.host_cell");
+    f.drag_force = r.get<Vec3>("f.drag");
+    f.fluid_velocity = r.get<Vec3>("f.velocity");
+    f.drag_coefficient = r.get<double>("f.drag_k");
+    f.void_fraction = r.get<double>("f.void_frac");
+    for (std::size_t len : {f.host_cell.size(), f.drag_force.size(), f.fluid_velocity.size(),
+                            f.drag_coefficient.size(), f.void_fraction.size()})
+      if (len != n) r.fail("the fluid-force sections differ in length from the particles");
   }
   // Indices must stay inside the arrays they index.
   const std::size_t m = l.partner.size();

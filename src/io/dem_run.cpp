@@ -113,7 +113,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
   Progress progress(end_time, c.output.progress_interval, log);
   double next_frame = next_multiple(c.output.interval, sys.time(), dt);
   double next_checkpoint = next_multiple(c.output.checkpoint_interval, sys.time(), dt);
-  const double outlet_interval = c.output.outlet_interval > 0.0 ? c.output.outlet_interval : c.output.interval;
+  const double outlet_interval = c.output.outlet_row_interval();
   double next_outlet_row = next_multiple(outlet_interval, sys.time(), dt);
   std::unique_ptr<OutletLog> outlet_log;
   if (!c.outlet_names.empty())

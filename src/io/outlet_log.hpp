@@ -11,7 +11,9 @@ namespace winnow {
 
 class OutletLog {
  public:
-  // A restarted run (time > 0) appends to the file the first run wrote.
+  // A restarted run (time > 0) appends to the file the first run wrote,
+  // after dropping its rows later than `time`. A row for a time that is not
+  // later than the last row's is skipped (no interval has passed).
   OutletLog(const std::string& path, const std::vector<std::string>& names, const OutletTotals& start, double time);
   ~OutletLog();
   OutletLog(const OutletLog&) = delete;
@@ -21,6 +23,7 @@ class OutletLog {
  private:
   std::FILE* file_ = nullptr;
   OutletTotals last_;
+  double last_time_ = 0.0;
 };
 
 }  // namespace winnow

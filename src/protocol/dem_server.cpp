@@ -14,6 +14,7 @@
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
 #include "io/frame_writer.hpp"
+#include "io/outlet_log.hpp"
 #include "io/progress.hpp"
 #include "protocol/link_connection.hpp"
 #include "protocol/token.h"
@@ -64,6 +65,7 @@ class DemServer {
   std::vector<ReceivedMessage> receive_all(const std::string& waiting_for);
   void write_output(bool force_checkpoint);
   void write_checkpoint_now();
+  void restore(const std::string& file);
   bool end_time_reached() const;
 
   const DemCase& case_;
@@ -84,7 +86,8 @@ class DemServer {
   double fluid_dt_ = 0.0;
   std::unique_ptr<FrameWriter> frames_;
   std::unique_ptr<Progress> progress_;
-  double next_frame_ = INFINITY, next_checkpoint_ = INFINITY;
+  std::unique_ptr<OutletLog> outlet_log_;
+  double next_frame_ = INFINITY, next_checkpoint_ = INFINITY, next_outlet_row_ = INFINITY;
   CellCouplingResult::Host results_;
   double summary_[WINNOW_DEM_SUMMARY_VALUES] = {};
 };
@@ -96,17 +99,29 @@ DemServer::DemServer(const DemCase& c, const ServeOptions& o, std::FILE* log)
       end_time_(o.end_time > 0.0 ? o.end_time : c.end_time), token_(server_token()),
       sys_(c.particles, c.walls, c.materials, c.overrides, c.settings) {
   if (options_.listen.empty()) options_.listen = c.link.listen;
-  if (!options_.restart_file.empty()) {
-    try {
-      sys_.restore(read_checkpoint(options_.restart_file));
-    } catch (const std::invalid_argument& e) {
-      throw CheckpointError(fmt::format("cannot restart from {}: {}", options_.restart_file, e.what()));
-    }
-    std::fprintf(log_, "restarted from %s at t = %.6g s (step %ld)\n", options_.restart_file.c_str(), sys_.time(),
-                 sys_.step_count());
-  }
+  // The case's DEM step bounds the sub-steps (Eq. 13), so the coupling is
+  // made before a checkpoint replaces the step.
   coupling_ = std::make_unique<FluidCoupling>(sys_, c.coupling);
+  if (!options_.restart_file.empty()) restore(options_.restart_file);
   frames_ = std::make_unique<FrameWriter>(dir_, sys_.time());
+  if (!c.outlet_names.empty())
+    outlet_log_ = std::make_unique<OutletLog>((std::filesystem::path(dir_) / "outlets.csv").string(), c.outlet_names,
+                                              sys_.outlet_totals(), sys_.time());
+}
+
+// A coupled DEM steps at the CFD step over the sub-steps, not at the case's
+// own step, so the checkpoint's step is taken as it is; MESH sets it again
+// from the CFD step.
+void DemServer::restore(const std::string& file) {
+  try {
+    const DemState state = read_checkpoint(file);
+    sys_.set_time_step(state.time_step);
+    sys_.restore(state);
+    coupling_->restore(state.fluid);
+  } catch (const std::invalid_argument& e) {
+    throw CheckpointError(fmt::format("cannot restart from {}: {}", file, e.what()));
+  }
+  std::fprintf(log_, "restarted from %s at t = %.6g s (step %ld)\n", file.c_str(), sys_.time(), sys_.step_count());
 }
 
 void DemServer::open_listener() {
@@ -349,7 +364,11 @@ void DemServer::send_all_empty(std::uint16_t type, std::int64_t step, const char
 
 bool DemServer::end_time_reached() const { return sys_.time() >= end_time_ - 0.5 * fluid_dt_; }
 
-void DemServer::write_checkpoint_now() { write_checkpoint(checkpoint_, sys_.save()); }
+void DemServer::write_checkpoint_now() {
+  DemState state = sys_.save();
+  coupling_->save(state);
+  write_checkpoint(checkpoint_, state);
+}
 
 // After each reply: frames and checkpoints at their intervals (the CFD side
 // is computing meanwhile), and the progress line.
@@ -362,6 +381,10 @@ void DemServer::write_output(bool force) {
   if (force || sys_.time() >= next_checkpoint_ - 0.5 * dt) {
     write_checkpoint_now();
     next_checkpoint_ = next_multiple(case_.output.checkpoint_interval, sys_.time(), dt);
+  }
+  if (outlet_log_ && sys_.time() >= next_outlet_row_ - 0.5 * dt) {
+    outlet_log_->row(sys_.time(), sys_.outlet_totals());
+    next_outlet_row_ = next_multiple(case_.output.outlet_row_interval(), sys_.time(), dt);
   }
   if (progress_->due())
     progress_->update(sys_.time(), sys_.step_count(),
@@ -384,6 +407,7 @@ int DemServer::run() {
     if (sys_.step_count() == 0) frames_->write(sys_);
     next_frame_ = next_multiple(case_.output.interval, sys_.time(), fluid_dt_);
     next_checkpoint_ = next_multiple(case_.output.checkpoint_interval, sys_.time(), fluid_dt_);
+    next_outlet_row_ = next_multiple(case_.output.outlet_row_interval(), sys_.time(), fluid_dt_);
     for (;;) {
       const std::int64_t step = last_step_ + 1;
       std::vector<ReceivedMessage> m = receive_all(fmt::format("FIELDS of step {}", step));
@@ -418,6 +442,7 @@ int DemServer::run() {
     return kServeLinkFailed;
   }
   frames_->write(sys_);
+  if (outlet_log_) outlet_log_->row(sys_.time(), sys_.outlet_totals());
   write_checkpoint_now();
   progress_->finish(sys_.time(), sys_.step_count(), fmt::format("CFD step {}", last_step_));
   std::fprintf(log_, "done: %ld DEM steps, %ld CFD steps, %d frames; checkpoint %s\n", sys_.step_count(), last_step_,

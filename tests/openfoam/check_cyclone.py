@@ -25,6 +25,16 @@ DEM sub-steps each 6 times), and checks with numbers:
      the run equals the growth of the solid volume in the cells (the solids
      that came in displaced that much gas) within 5 %; the inflow is
      0.025 m^3/s (20 m/s x 1.25e-3 m^2) to 1e-6 relative.
+  7. Restart: the same run in two halves, the second continued from the DEM
+     server's checkpoint and winnowFoam's written time (Allrun --restart,
+     run-coupled --restart). The second half writes its monitors from the
+     restart time on, one row per step; at the end it has the same particle
+     count and its pressure drop and solid volume agree with the straight
+     run's within 1e-4 relative (the gas restarts from fields written with
+     8 digits, so not bit for bit; the DEM side alone restarts bit for bit:
+     tests/test_link.cpp). The server's outlets.csv has one row per
+     [output] outlet_interval (1 ms) and one at the first half's end, each
+     time once: 0.001, 0.0015, 0.002 and 0.003 s for 60 steps.
 Exit status 0 when all hold; the figures are printed either way.
 """
 import argparse
@@ -147,6 +157,33 @@ def main():
         check(rel <= 0.05, f"gas volume: out - in over the run {net:.5g} m^3 vs the solids' growth "
                            f"{grown:.5g} m^3, relative difference {rel:.3g} (tolerance 0.05); "
                            f"last step out {q_out[steps[-1]]:.8g}, in {-q_in[steps[-1]]:.8g} m^3/s")
+
+    # 7. Restart halfway.
+    half = args.steps // 2
+    run2 = os.path.join(work, "run_restart")
+    allrun = [os.path.join(case, "Allrun"), "--coarse", "--write-interval", repr(half * DT), "--run-dir", run2,
+              "--timeout", "900"]
+    subprocess.run(allrun + ["--end-time", repr(half * DT)], check=True, env=env)
+    subprocess.run(allrun + ["--end-time", repr(end), "--restart"], check=True, env=env)
+    monitors = [d for d in glob.glob(os.path.join(run2, "postProcessing/winnow/*/monitors.csv"))
+                if os.path.basename(os.path.dirname(d)) != "0"]
+    second = list(csv.DictReader(open(monitors[0]))) if len(monitors) == 1 else []
+    check(len(second) == args.steps - half,
+          f"restart at step {half}: {len(second)} monitor rows in {monitors} for {args.steps - half} steps")
+    if second:
+        a, b = last, second[-1]
+        check(a["particles"] == b["particles"] and abs(float(a["time_s"]) - float(b["time_s"])) < 0.5 * DT,
+              f"restart: {b['particles']} particles at t = {float(b['time_s']):g} s vs {a['particles']} straight")
+        for key in ("pressure_drop_Pa", "solid_volume_m3"):
+            rel = abs(float(b[key]) - float(a[key])) / abs(float(a[key]))
+            check(rel <= 1e-4, f"restart: {key} {float(b[key]):.9g} vs {float(a[key]):.9g} straight, "
+                               f"relative difference {rel:.3g} (tolerance 1e-4)")
+    with open(os.path.join(run2, "log.dem")) as f:
+        check("restarted from" in f.read(), "restart: the DEM server says it restarted from the checkpoint")
+    times = [float(r["time_s"]) for r in csv.DictReader(open(os.path.join(run2, "dem", "outlets.csv")))]
+    expected = sorted({round(k * 1e-3, 9) for k in range(1, int(end / 1e-3 + 0.5) + 1)} | {round(half * DT, 9), round(end, 9)})
+    check(len(times) == len(expected) and all(abs(a - b) < 0.5 * DT for a, b in zip(times, expected)),
+          f"the server's outlets.csv: rows at {times} s (expected {expected})")
 
     if failures:
         print(f"{len(failures)} check(s) failed", file=sys.stderr)
