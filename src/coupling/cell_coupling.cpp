@@ -24,11 +24,6 @@ struct RadiusOf {
   WINNOW_HD double operator()(std::size_t i) const { return radius[i]; }
 };
 
-struct ValueOf {
-  const double* v;
-  WINNOW_HD double operator()(std::size_t i) const { return v[i]; }
-};
-
 struct IsFallback {
   const double* norm;
   WINNOW_HD std::size_t operator()(std::size_t k) const { return norm[k] > 0.0 ? 0 : 1; }
@@ -100,8 +95,6 @@ void CellCoupling::set_mesh(const std::vector<Vec3>& centres, const std::vector<
   sum_k_.resize(m);
   sum_drag_.resize(m);
   sum_kv_.resize(m);
-  fallback_start_.resize(m);
-  fallback_end_.resize(m);
   reset();
 }
 
@@ -189,94 +182,146 @@ void CellCoupling::accumulate_sampling_sphere(const ParticleFluidForces& forces)
   });
 }
 
+// Every (cell, image) pair of slot k's particle with exact_distance2(image,
+// centre) < h²: visit(cell, d2), image by image (the periodic shifts that
+// can bring it within h of a centre), each in the tree's order.
+template <class Visit>
+WINNOW_HD_INLINE void for_each_share_pair(const CellLocatorView& tree, Vec3 x, double h2, const ShareImages& im,
+                                          Visit&& visit) {
+  const double h = sqrt(h2);
+  // On a periodic axis, the shifts that bring x into the centres' range
+  // widened by h (plus one each way against rounding; the exact test decides).
+  int k_lo[3] = {0, 0, 0}, k_hi[3] = {0, 0, 0};
+  const double xs[3] = {x.x, x.y, x.z}, los[3] = {im.lo.x, im.lo.y, im.lo.z}, his[3] = {im.hi.x, im.hi.y, im.hi.z};
+  const double ps[3] = {im.period.x, im.period.y, im.period.z};
+  for (int d = 0; d < 3; ++d)
+    if (im.periodic[d]) {
+      k_lo[d] = int(ceil((los[d] - h - xs[d]) / ps[d])) - 1;
+      k_hi[d] = int(floor((his[d] + h - xs[d]) / ps[d])) + 1;
+    }
+  for (int kz = k_lo[2]; kz <= k_hi[2]; ++kz)
+    for (int ky = k_lo[1]; ky <= k_hi[1]; ++ky)
+      for (int kx = k_lo[0]; kx <= k_hi[0]; ++kx) {
+        // The same shift and the same addition as ParticleBinsView::for_each_bin.
+        const Vec3 shift{im.periodic[0] ? double(kx) * ps[0] : 0.0, im.periodic[1] ? double(ky) * ps[1] : 0.0,
+                         im.periodic[2] ? double(kz) * ps[2] : 0.0};
+        const Vec3 y = x + shift;
+        const double gx = y.x < im.lo.x ? im.lo.x - y.x : (y.x > im.hi.x ? y.x - im.hi.x : 0.0);
+        const double gy = y.y < im.lo.y ? im.lo.y - y.y : (y.y > im.hi.y ? y.y - im.hi.y : 0.0);
+        const double gz = y.z < im.lo.z ? im.lo.z - y.z : (y.z > im.hi.z ? y.z - im.hi.z : 0.0);
+        if (gx * gx + gy * gy + gz * gz > h2 * (1.0 + kReachMargin)) continue;  // no centre within h
+        for_each_cell_within(tree, y, h2, visit);
+      }
+}
+
+ShareImages CellCoupling::share_images(const PeriodicBox& box) const {
+  ShareImages im;
+  im.lo = centre_lo_;
+  im.hi = centre_hi_;
+  im.period = bins_.view().period;
+  for (int d = 0; d < 3; ++d) im.periodic[d] = box.periodic[d];
+  return im;
+}
+
+// Pass 1, one sorted slot per thread: the particle's support h² (from its
+// nearest cell), Σ_c W over its pairs and how many pairs it has (one, its
+// nearest cell, for a particle whose support holds no centre).
 void CellCoupling::share_normalisation(const PeriodicBox& box) {
   const std::size_t n = bins_.size();
   support2_.resize(n);
   norm_.resize(n);
   host_.resize(n);
+  pair_count_.resize(n);
   const ParticleBinsView view = bins_.view();
   const CellLocatorView tree = locator_.view();
   const double* length = length_.data();
   const double ratio = settings_.support_ratio;
-  const Vec3 lo = centre_lo_, hi = centre_hi_;
-  const bool px = box.periodic[0], py = box.periodic[1], pz = box.periodic[2];
+  const ShareImages im = share_images(box);
   double* support2 = support2_.data();
   double* norm_of = norm_.data();
   int* host_of = host_.data();
-  // One sorted slot per thread; the slot's particle sums Σ_c W over every
-  // (cell, image) pair with exact_distance2(image, centre) < h², in the
-  // tree's order, image by image.
+  int* count_of = pair_count_.data();
   parallel_for(n, [=] WINNOW_HD(std::size_t k) {
     const Vec3 x = view.pos[k];  // wrapped, exactly as the bins hand it out
     const int host = nearest_cell(tree, x).cell;
     const double h = ratio * length[host];
     const double h2 = h * h;
-    // Images that can come within h of a centre: on a periodic axis, the
-    // shifts that bring x into the centres' range widened by h (plus one
-    // each way against rounding; the exact test below decides).
-    int k_lo[3] = {0, 0, 0}, k_hi[3] = {0, 0, 0};
-    const double xs[3] = {x.x, x.y, x.z}, los[3] = {lo.x, lo.y, lo.z}, his[3] = {hi.x, hi.y, hi.z};
-    const double ps[3] = {view.period.x, view.period.y, view.period.z};
-    const bool pd[3] = {px, py, pz};
-    for (int d = 0; d < 3; ++d)
-      if (pd[d]) {
-        k_lo[d] = int(ceil((los[d] - h - xs[d]) / ps[d])) - 1;
-        k_hi[d] = int(floor((his[d] + h - xs[d]) / ps[d])) + 1;
-      }
     double z = 0.0;
-    for (int kz = k_lo[2]; kz <= k_hi[2]; ++kz)
-      for (int ky = k_lo[1]; ky <= k_hi[1]; ++ky)
-        for (int kx = k_lo[0]; kx <= k_hi[0]; ++kx) {
-          // The same shift and the same addition as ParticleBinsView::for_each_bin.
-          const Vec3 shift{px ? double(kx) * ps[0] : 0.0, py ? double(ky) * ps[1] : 0.0,
-                           pz ? double(kz) * ps[2] : 0.0};
-          const Vec3 y = x + shift;
-          const double gx = y.x < lo.x ? lo.x - y.x : (y.x > hi.x ? y.x - hi.x : 0.0);
-          const double gy = y.y < lo.y ? lo.y - y.y : (y.y > hi.y ? y.y - hi.y : 0.0);
-          const double gz = y.z < lo.z ? lo.z - y.z : (y.z > hi.z ? y.z - hi.z : 0.0);
-          if (gx * gx + gy * gy + gz * gz > h2 * (1.0 + kReachMargin)) continue;  // no centre within h
-          for_each_cell_within(tree, y, h2, [&](int, double d2) { z += share_kernel(d2, h2); });
-        }
+    int pairs = 0;
+    for_each_share_pair(tree, x, h2, im, [&](int, double d2) {
+      z += share_kernel(d2, h2);
+      ++pairs;
+    });
     support2[k] = h2;
     norm_of[k] = z;
     host_of[k] = host;
+    count_of[k] = z > 0.0 ? pairs : 1;
   });
-  support_max_ = n ? std::sqrt(transform_reduce_index(n, ValueOf{support2}, 0.0, MaxOp{})) : 0.0;
-
-  // Particles with no centre within reach go wholly to their nearest cell:
-  // sorted by that cell (stable, so by slot within a cell), each cell's run
-  // written by its first and last entry.
-  fallback_start_.fill_zero();
-  fallback_end_.fill_zero();
   fallbacks_ = n ? transform_reduce_index(n, IsFallback{norm_of}, std::size_t(0), SumOp{}) : 0;
-  if (fallbacks_ == 0) return;
-  const int cells = int(volume_.size());
-  fallback_key_.resize(n);
-  fallback_slot_.resize(n);
-  int* key = fallback_key_.data();
-  int* slot = fallback_slot_.data();
+  list_share_pairs(box);
+}
+
+// Pass 2: the pairs with their weights w = W / Σ W (or 1 for a fallback to
+// the nearest cell), slot by slot; then sorted by cell (stable, so each
+// cell's pairs stay in slot order) and each cell's run marked. Each cell
+// then sums its own pairs in that fixed order: no atomics, and the same
+// result for any thread count.
+void CellCoupling::list_share_pairs(const PeriodicBox& box) {
+  const std::size_t n = bins_.size();
+  pair_start_.resize(n);
+  const std::size_t total = exclusive_scan(pair_count_.data(), pair_start_.data(), n);
+  pair_key_.resize(total);
+  pair_order_.resize(total);
+  pair_slot_.resize(total);
+  pair_weight_.resize(total);
+  const ParticleBinsView view = bins_.view();
+  const CellLocatorView tree = locator_.view();
+  const ShareImages im = share_images(box);
+  const double* support2 = support2_.data();
+  const double* norm_of = norm_.data();
+  const int* host_of = host_.data();
+  const int* start_of = pair_start_.data();
+  int* key = pair_key_.data();
+  int* order = pair_order_.data();
+  int* slot = pair_slot_.data();
+  double* weight = pair_weight_.data();
   parallel_for(n, [=] WINNOW_HD(std::size_t k) {
-    key[k] = norm_of[k] > 0.0 ? cells : host_of[k];
-    slot[k] = int(k);
+    int q = start_of[k];
+    const double z = norm_of[k], h2 = support2[k];
+    auto emit = [&](int cell, double w) {
+      key[q] = cell;
+      order[q] = q;
+      slot[q] = int(k);
+      weight[q] = w;
+      ++q;
+    };
+    if (!(z > 0.0)) {
+      emit(host_of[k], 1.0);
+      return;
+    }
+    for_each_share_pair(tree, view.pos[k], h2, im, [&](int cell, double d2) { emit(cell, share_kernel(d2, h2) / z); });
   });
-  stable_sort_by_key(key, slot, n);
-  int* start = fallback_start_.data();
-  int* end = fallback_end_.data();
-  const std::size_t m = fallbacks_;  // the fallback entries come first
-  parallel_for(m, [=] WINNOW_HD(std::size_t q) {
+  stable_sort_by_key(key, order, total);
+  const std::size_t m = volume_.size();
+  cell_pair_start_.resize(m);
+  cell_pair_end_.resize(m);
+  cell_pair_start_.fill_zero();
+  cell_pair_end_.fill_zero();
+  int* start = cell_pair_start_.data();
+  int* end = cell_pair_end_.data();
+  parallel_for(total, [=] WINNOW_HD(std::size_t q) {
     if (q == 0 || key[q] != key[q - 1]) start[key[q]] = int(q);
-    if (q + 1 == m || key[q + 1] != key[q]) end[key[q]] = int(q + 1);
+    if (q + 1 == total || key[q + 1] != key[q]) end[key[q]] = int(q + 1);
   });
 }
 
 void CellCoupling::accumulate_particle_shares(const ParticleFluidForces& forces) {
   const ParticleBinsView view = bins_.view();
-  const Vec3* centre = centre_.data();
-  const double* support2 = support2_.data();
-  const double* norm_of = norm_.data();
-  const int* fb_start = fallback_start_.data();
-  const int* fb_end = fallback_end_.data();
-  const int* fb_slot = fallback_slot_.data();
+  const int* start = cell_pair_start_.data();
+  const int* end = cell_pair_end_.data();
+  const int* order = pair_order_.data();
+  const int* slot = pair_slot_.data();
+  const double* weight = pair_weight_.data();
   const Vec3* drag = forces.drag_force.data();
   const double* coeff = forces.drag_coefficient.data();
   const Vec3* u_at = forces.fluid_velocity.data();
@@ -284,30 +329,18 @@ void CellCoupling::accumulate_particle_shares(const ParticleFluidForces& forces)
   double* sum_k = sum_k_.data();
   Vec3* sum_drag = sum_drag_.data();
   Vec3* sum_kv = sum_kv_.data();
-  const double reach = support_max_ * (1.0 + kReachMargin);
   parallel_for(volume_.size(), [=] WINNOW_HD(std::size_t c) {
-    const Vec3 xc = centre[c];
     double solid = 0.0, k_sum = 0.0;
     Vec3 f_sum{0, 0, 0}, kv_sum{0, 0, 0};
-    const double* radius = view.radius;
-    const int* index = view.index;
-    auto add = [&](int s, double w) {
-      const int i = index[s];
-      solid += w * sphere_volume(radius[s]);
+    for (int q = start[c]; q < end[c]; ++q) {
+      const int p = order[q], s = slot[p];
+      const double w = weight[p];
+      const int i = view.index[s];
+      solid += w * sphere_volume(view.radius[s]);
       f_sum += w * drag[i];
       k_sum += w * coeff[i];
       kv_sum += w * (coeff[i] * u_at[i] - drag[i]);
-    };
-    // The pair test of share_normalisation, against the h² it stored.
-    view.for_each_candidate(xc, reach, [&](int s, Vec3 y) {
-      const double h2 = support2[s];
-      const double d2 = exact_distance2(y, xc);
-      if (!(d2 < h2)) return;
-      const double z = norm_of[s];
-      if (!(z > 0.0)) return;
-      add(s, share_kernel(d2, h2) / z);
-    });
-    for (int q = fb_start[c]; q < fb_end[c]; ++q) add(fb_slot[q], 1.0);
+    }
     sum_solid[c] += solid;
     sum_k[c] += k_sum;
     sum_drag[c] += f_sum;

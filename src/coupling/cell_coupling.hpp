@@ -47,12 +47,16 @@
 // then average(): each field is then the mean of the per-sub-step sums
 // (solid volume, drag, Σ s K, Σ s K v: v̄ is the K-weighted time mean).
 //
-// Results do not depend on the thread count: every cell sums its own
-// particles in a fixed order (bins z, y, x, each bin in sorted order), and
-// each particle sums its own normalisation in the tree's fixed order. No
-// atomics. The two passes of particle_shares test each (cell, particle
-// image) pair with the same expression (exact_distance2 < h_p²) against
-// the same stored h_p², so they agree on every pair.
+// Results do not depend on the thread count, and there are no atomics.
+// sampling_sphere: every cell sums its own particles in a fixed order (bins
+// z, y, x, each bin in sorted order). particle_shares: each particle finds
+// its (cell, image) pairs in the tree's fixed order and sums its own
+// normalisation; a second pass lists the pairs with their weights, a stable
+// sort groups them by cell (in slot order within a cell), and every cell sums
+// its own run. Both passes test each pair with the same expression
+// (exact_distance2 < h_p²) against the same h_p², so they agree on every
+// pair. The work is per pair, so it follows the particles, not the mesh: a
+// cell far from every particle costs nothing.
 //
 // This header holds no kernels: include it anywhere. The kernels live in
 // cell_coupling.cpp, a kernel file.
@@ -71,6 +75,13 @@
 namespace winnow {
 
 enum class CellCouplingMode { sampling_sphere, particle_shares };
+
+// particle_shares: what decides which periodic images of a particle can
+// reach a cell centre (the centres' bounding box and the periods).
+struct ShareImages {
+  Vec3 lo, hi, period;
+  bool periodic[3] = {false, false, false};
+};
 
 // Names for case files and messages: "sampling_sphere", "particle_shares".
 const char* cell_coupling_mode_name(CellCouplingMode mode);
@@ -140,6 +151,7 @@ class CellCoupling {
   // lambdas may not live in private member functions.
   void accumulate_sampling_sphere(const ParticleFluidForces& forces);
   void share_normalisation(const PeriodicBox& box);
+  void list_share_pairs(const PeriodicBox& box);
   void accumulate_particle_shares(const ParticleFluidForces& forces);
   void finish_average(CellCouplingResult& out) const;
 
@@ -151,13 +163,16 @@ class CellCoupling {
   Vec3 centre_lo_, centre_hi_;           // bounding box of the centres
   double length_min_ = 0.0, length_max_ = 0.0;
   ParticleBins bins_;
-  // particle_shares, per sorted slot of bins_: h_p², Σ_c W, nearest cell.
+  ShareImages share_images(const PeriodicBox& box) const;
+  // particle_shares, per sorted slot of bins_: h_p², Σ_c W, nearest cell,
+  // the number of its (cell, image) pairs and where they start.
   DeviceArray<double> support2_, norm_;
-  DeviceArray<int> host_;
-  double support_max_ = 0.0;
-  // Fallback particles, sorted by their nearest cell: per cell the run
-  // [fallback_start, fallback_end) of fallback_slot.
-  DeviceArray<int> fallback_key_, fallback_slot_, fallback_start_, fallback_end_;
+  DeviceArray<int> host_, pair_count_, pair_start_;
+  // Per pair: cell (sorted), the pair's index before the sort, its slot and
+  // weight w_pc; per cell the run [cell_pair_start, cell_pair_end) of the
+  // sorted pairs.
+  DeviceArray<int> pair_key_, pair_order_, pair_slot_, cell_pair_start_, cell_pair_end_;
+  DeviceArray<double> pair_weight_;
   std::size_t fallbacks_ = 0;
   // Accumulated sums per cell: solid volume, Σ s F_d, Σ s K, Σ s K v.
   DeviceArray<double> sum_solid_, sum_k_;
