@@ -35,11 +35,17 @@ DEM sub-steps each 6 times), and checks with numbers:
      tests/test_link.cpp). The server's outlets.csv has one row per
      [output] outlet_interval (1 ms) and one at the first half's end, each
      time once: 0.001, 0.0015, 0.002 and 0.003 s for 60 steps.
+  8. The case's run_report.py on the restarted run (its two monitor files
+     merged) reports one window per millisecond with the hold-up at each
+     window's end equal to the monitors' particle count then, nothing
+     collected yet, and the last window's mean pressure drop equal to the
+     mean of the monitors' rows in it.
 Exit status 0 when all hold; the figures are printed either way.
 """
 import argparse
 import csv
 import glob
+import json
 import math
 import os
 import re
@@ -184,6 +190,22 @@ def main():
     expected = sorted({round(k * 1e-3, 9) for k in range(1, int(end / 1e-3 + 0.5) + 1)} | {round(half * DT, 9), round(end, 9)})
     check(len(times) == len(expected) and all(abs(a - b) < 0.5 * DT for a, b in zip(times, expected)),
           f"the server's outlets.csv: rows at {times} s (expected {expected})")
+
+    # 8. The run report.
+    report_json = os.path.join(work, "run_report.json")
+    subprocess.run(["/usr/bin/python3", os.path.join(case, "run_report.py"), run2, "--window", "0.001",
+                    "--json", report_json], check=True)
+    report = json.load(open(report_json))
+    windows = report["windows"]
+    by_step = {round(float(r["time_s"]) / DT): r for r in rows}
+    held_ok = all(w["held_up"] == int(by_step[round(w["t1"] / DT)]["particles"]) for w in windows)
+    in_last = [float(r["pressure_drop_Pa"]) for r in rows if windows and float(r["time_s"]) > windows[-1]["t0"] + 1e-12]
+    dp_ok = bool(windows) and bool(in_last) and \
+        abs(windows[-1]["pressure_drop_Pa"] - sum(in_last) / len(in_last)) <= 1e-3 * abs(windows[-1]["pressure_drop_Pa"])
+    check(len(windows) == round(end / 1e-3) and held_ok and report["collected"] == 0 and dp_ok,
+          f"run_report.py: {len(windows)} windows, hold-ups {[w['held_up'] for w in windows]}, collected "
+          f"{report['collected']}, last window's mean dP {windows[-1]['pressure_drop_Pa'] if windows else '-'} Pa "
+          f"(the straight run's rows: {sum(in_last) / max(len(in_last), 1):.6g} Pa, tolerance 1e-3)")
 
     if failures:
         print(f"{len(failures)} check(s) failed", file=sys.stderr)
