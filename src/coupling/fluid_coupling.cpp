@@ -67,8 +67,13 @@ void FluidCoupling::set_mesh(const FluidMesh& mesh, double fluid_time_step) {
   evaluate_cells();
 }
 
+// Before the first fluid field (or after a new mesh) the forces hold no
+// fluid yet and a restart must compute them from its first field, as the run
+// would have: then nothing is saved.
 void FluidCoupling::save(DemState& state) const {
   FluidForceState& f = state.fluid;
+  f = FluidForceState{};
+  if (!have_fluid_) return;
   f.present = true;
   f.host_cell = forces_.host_cell.to_host();
   f.drag_force = forces_.drag_force.to_host();
