@@ -1,14 +1,16 @@
 #!/usr/bin/env python3
 """Particle count, hold-up and separation efficiency of a cyclone DEM run.
 
-    python3 dem_report.py OUTPUT_DIR [--mass-rate 0.06] [--diameter 1e-3] [--density 2500]
+    python3 dem_report.py OUTPUT_DIR [--mass-rate 0.06] [--diameter 1e-3] [--density 2500] [--png FILE]
 
 Reads OUTPUT_DIR/particles.pvd (the particles_*.vtp frames Winnow writes:
 raw appended binary) and OUTPUT_DIR/outlets.csv (per-outlet counts and
 masses). For each frame: the number of spheres in the cyclone, against the
 number fed (mass_rate x t / sphere mass), where they are (duct, cylinder,
 cone) and how fast they move; at the end: what the outlets took and the
-separation efficiency dust / (dust + escaped). Standard library only.
+separation efficiency dust / (dust + escaped). Standard library only, but
+--png FILE (a side and a top view of the last frame's spheres) needs
+matplotlib (Debian: python3-matplotlib).
 """
 import argparse
 import csv
@@ -42,6 +44,23 @@ def frames(out):
     return [(float(t), os.path.join(out, f)) for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', text)]
 
 
+def plot_frame(frame, png, D):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    t, path = frame
+    n, arr = read_vtp(path)
+    pos = arr.get("position", [])
+    fig, ax = plt.subplots(1, 2, figsize=(10, 7))
+    ax[0].scatter([p[0] for p in pos], [p[2] for p in pos], s=0.3, c="k")
+    ax[0].set(aspect="equal", xlabel="x (m)", ylabel="z (m)", title=f"side view, t = {t:.3f} s, {n} spheres")
+    top = [p for p in pos if p[2] > 2 * D]
+    ax[1].scatter([p[0] for p in top], [p[1] for p in top], s=0.3, c="k")
+    ax[1].set(aspect="equal", xlabel="x (m)", ylabel="y (m)", title=f"top view of the cylinder (z > {2 * D:g} m)")
+    fig.savefig(png, dpi=80, bbox_inches="tight")
+    print(f"wrote {png}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("out")
@@ -50,6 +69,7 @@ def main():
     ap.add_argument("--density", type=float, default=2500.0)
     ap.add_argument("--D", type=float, default=0.1)
     ap.add_argument("--every", type=int, default=1, help="report every n-th frame")
+    ap.add_argument("--png", help="plot the last frame's spheres (side view, top view of the cylinder) to this file")
     a = ap.parse_args()
     m_p = a.density * math.pi / 6 * a.diameter ** 3
     rate = a.mass_rate / m_p
@@ -71,6 +91,8 @@ def main():
         ids = arr.get("id", [])
         print(f"  {t:7.4f}   {n:9d}   {rate * t:12.1f}   {duct:6d}   {cyl:7d}   {cone:5d}   {sp:12.2f}   {vz:9.2f}   "
               f"{max(ids) if ids else -1}")
+    if a.png and fr:
+        plot_frame(fr[-1], a.png, D)
     csv_path = os.path.join(a.out, "outlets.csv")
     if os.path.exists(csv_path):
         rows = list(csv.DictReader(open(csv_path)))
