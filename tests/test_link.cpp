@@ -59,6 +59,19 @@ Process spawn(const std::vector<std::string>& argv, const fs::path& dir, const s
   return p;
 }
 
+// Kills the processes still running when the scope ends (a failed ASSERT
+// returns early), so a failing test leaves no server or client behind.
+struct KillOnExit {
+  std::vector<pid_t> pids;
+  ~KillOnExit() {
+    for (pid_t p : pids)
+      if (p > 0 && waitpid(p, nullptr, WNOHANG) == 0) {
+        kill(p, SIGKILL);
+        waitpid(p, nullptr, 0);
+      }
+  }
+};
+
 // The raw wait status, or -1 after killing a process that ran past `seconds`.
 int wait_for(const Process& p, double seconds) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
@@ -382,7 +395,10 @@ TEST(Link, ServerKilledMidRunIsReportedByTheClient) {
   const Process server = start_server(dir, "tcp://127.0.0.1:0");
   const std::string address = wait_for_address(dir / "address", server);
   ASSERT_FALSE(address.empty());
-  const Process client = spawn({WINNOW_EXAMPLE_CLIENT, address, "--steps", "1000000"}, dir, "client");
+  // Bounded (a few seconds' worth, far more than the 20 steps it waits
+  // for), so that a client orphaned by a killed test run ends by itself.
+  const Process client = spawn({WINNOW_EXAMPLE_CLIENT, address, "--steps", "20000"}, dir, "client");
+  const KillOnExit guard{{server.pid, client.pid}};
   for (int i = 0; i < 600 && read_text(client.out).find("step   20") == std::string::npos; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_NE(read_text(client.out).find("step   20"), std::string::npos) << read_text(client.err);
