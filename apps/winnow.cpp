@@ -1,6 +1,10 @@
 // The winnow command line.
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <exception>
 
 #include "io/case_file.hpp"
@@ -36,9 +40,27 @@ int run_coupled(const std::string& case_path, const winnow::CoupledRunOptions& o
   return r.interrupted ? 130 : 0;
 }
 
+// `winnow run` and `winnow dem serve` are the two halves of a coupled run,
+// whose OpenMP teams take turns on the same cores (and share them with the
+// CFD code's processes): threads that spin while they wait stall whenever a
+// partner thread has lost its core. Unless the user chose otherwise, they
+// run with OMP_WAIT_POLICY=passive (threads sleep at once). The runtime
+// reads it when it loads, so the process starts itself again with it set.
+// Measured (docs/performance.md): the bubbling bed's first 0.1 s took 27.5 s
+// active and 26.2 s passive on an idle 2-core machine, 82.5 s and 40.1 s
+// beside one busy process.
+void run_coupled_processes_passively(int argc, char** argv) {
+  const bool coupled = (argc > 1 && std::strcmp(argv[1], "run") == 0) ||
+                       (argc > 2 && std::strcmp(argv[1], "dem") == 0 && std::strcmp(argv[2], "serve") == 0);
+  if (!coupled || std::getenv("OMP_WAIT_POLICY")) return;
+  setenv("OMP_WAIT_POLICY", "passive", 1);
+  execv("/proc/self/exe", argv);  // returns only on failure: then go on as we are
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  run_coupled_processes_passively(argc, argv);
   CLI::App app{"Winnow: coupled CFD-DEM for dense gas-solid flows"};
   app.set_version_flag("--version", "winnow 0.1.0");
   app.require_subcommand(1);

@@ -300,6 +300,37 @@ TEST(Link, RestartedServerContinuesTheRunBitIdentical) {
   fs::remove_all(dir);
 }
 
+namespace {
+
+// OMP_WAIT_POLICY as the server process sees it ("" if unset), read from
+// /proc once it listens; the server is then killed.
+std::string server_wait_policy(const std::string& name, const std::vector<std::string>& env) {
+  const fs::path dir = fresh_dir(name);
+  const Process server = start_server(dir, "tcp://127.0.0.1:0", env);
+  const KillOnExit guard{{server.pid}};
+  if (wait_for_address(dir / "address", server).empty()) return "server did not start";
+  std::stringstream entries(read_text("/proc/" + std::to_string(server.pid) + "/environ"));
+  std::string policy;
+  for (std::string entry; std::getline(entries, entry, '\0');)
+    if (entry.rfind("OMP_WAIT_POLICY=", 0) == 0) policy = entry.substr(16);
+  fs::remove_all(dir);
+  return policy;
+}
+
+}  // namespace
+
+// The coupled processes' OpenMP threads sleep while they wait
+// (OMP_WAIT_POLICY=passive, apps/winnow.cpp says why) unless the user set
+// the policy, which is then kept.
+TEST(Link, ServerThreadsWaitPassivelyUnlessTheUserChose) {
+  const char* outer = std::getenv("OMP_WAIT_POLICY");
+  const std::string saved = outer ? outer : "";
+  unsetenv("OMP_WAIT_POLICY");
+  EXPECT_EQ(server_wait_policy("policy_unset", {}), "passive");
+  EXPECT_EQ(server_wait_policy("policy_active", {"OMP_WAIT_POLICY=active"}), "active");
+  if (outer) setenv("OMP_WAIT_POLICY", saved.c_str(), 1);
+}
+
 // A token: a client without it is refused (WINNOW_ERR_AUTH, in words); one
 // with it couples. Listening beyond loopback without a token is refused
 // before anything is bound.
