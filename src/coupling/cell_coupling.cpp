@@ -126,10 +126,12 @@ void CellCoupling::accumulate(CellCouplingMode mode, const Particles& p, const P
   if (n > 0) {
     const double r_max = transform_reduce_index(n, RadiusOf{p.radius.data()}, 0.0, MaxOp{});
     // Bins: at least the largest diameter (the paper's particle grid), and
-    // at least half the smallest search reach, so that a search covers a
-    // few layers of well-filled bins rather than many nearly empty ones.
-    // Any side gives the same result (every bin the search sphere touches
-    // is visited: Eq. 11's ceil(L / L_p) layers and more where needed).
+    // at least half the smallest search reach, so that a sampling sphere's
+    // search covers a few layers of well-filled bins rather than many nearly
+    // empty ones. Any side gives the same result (every bin the search
+    // sphere touches is visited: Eq. 11's ceil(L / L_p) layers and more
+    // where needed). particle_shares searches no bins: they only give its
+    // slots, in spatial order, which keeps its tree walks local in memory.
     const double reach_min = mode == CellCouplingMode::sampling_sphere ? 0.5 * length_min_ + r_max
                                                                        : settings_.support_ratio * length_min_;
     const double bin = std::fmax(2.0 * r_max, 0.5 * reach_min);
