@@ -9,6 +9,7 @@ set(WINNOW_KERNEL_FILES
   dem/diagnostics.cpp
   dem/wall_contacts.cpp
   dem/outlet_removal.cpp
+  dem/particle_gather.cpp
   coupling/fluid_force.cpp
   coupling/particle_bins.cpp
   coupling/particle_void_fraction.cpp
@@ -26,6 +27,10 @@ add_library(winnow_dem STATIC
   coupling/fluid_field.cpp
   coupling/fluid_coupling.cpp
   dem/dem_system.cpp)
+if(WINNOW_DEVICE_CHECK)
+  target_sources(winnow_dem PRIVATE core/device_arena.cpp)
+  target_compile_definitions(winnow_dem PUBLIC WINNOW_DEVICE_CHECK=1)
+endif()
 target_include_directories(winnow_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_dem PUBLIC OpenMP::OpenMP_CXX fmt::fmt)
 winnow_target_defaults(winnow_dem)

@@ -23,7 +23,9 @@ add_executable(winnow_tests
   test_fixed_bed.cpp
   test_link.cpp
   test_coupled_run.cpp
-  test_fluidization.cpp)
+  test_fluidization.cpp
+  test_device_discipline.cpp
+  test_transfer_budget.cpp)
 target_link_libraries(winnow_tests PRIVATE winnow_io winnow_protocol winnow_run GTest::gtest_main)
 # test_link.cpp runs the server and the example client as separate processes.
 add_dependencies(winnow_tests winnow prescribed_flow)

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "cfd/launch.hpp"
+#include "core/parallel_for.hpp"
 
 namespace winnow::cfd {
 

@@ -6,7 +6,7 @@
 #include "cfd/reduction.hpp"
 #include "cfd/stencil.hpp"
 #include "core/hd.hpp"
-#include "cfd/launch.hpp"
+#include "core/parallel_for.hpp"
 
 namespace winnow::cfd {
 

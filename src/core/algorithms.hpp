@@ -1,6 +1,9 @@
 #pragma once
-// Sort, scan and reduce through CCCL Thrust: CUB-backed on the GPU, the OpenMP
-// back end on the CPU. Pointers are raw kernel-memory pointers.
+// Sort, scan, search and reduce through CCCL Thrust: CUB-backed on the GPU,
+// the OpenMP back end on the CPU. Pointers are raw kernel-memory pointers.
+// Every CCCL call of Winnow's goes through here: each holds the device-check
+// build's access window open (core/device_memory.hpp) and counts the result
+// a reduction hands back to the host as a transfer, on both back ends.
 // A CUDA build compiles kernel files with nvcc. Were this header pulled into a
 // host-only file of such a build, its loops would run on the host against
 // device pointers, so that combination is refused at compile time.
@@ -8,6 +11,7 @@
 #error "kernel header included from a file not compiled by nvcc: list it in winnow_kernel_sources()"
 #endif
 #include <cstddef>
+#include <thrust/binary_search.h>
 #include <thrust/reduce.h>
 #include <thrust/scan.h>
 #include <thrust/sort.h>
@@ -31,6 +35,7 @@ namespace winnow {
 // (integer keys use CUB's radix sort on the GPU).
 template <class K, class V>
 void stable_sort_by_key(K* keys, V* values, std::size_t n) {
+  DeviceAccessAll open;
   thrust::stable_sort_by_key(WINNOW_THRUST_POLICY, keys, keys + n, values);
 }
 
@@ -38,6 +43,7 @@ void stable_sort_by_key(K* keys, V* values, std::size_t n) {
 template <class T>
 T exclusive_scan(const T* in, T* out, std::size_t n) {
   if (n == 0) return T(0);
+  DeviceAccessAll open;
   thrust::exclusive_scan(WINNOW_THRUST_POLICY, in, in + n, out);
   T last_in, last_out;
   copy_device_to_host(&last_in, in + n - 1, sizeof(T));
@@ -48,8 +54,19 @@ T exclusive_scan(const T* in, T* out, std::size_t n) {
 // Reduce op(f(i)) over i in [0, n) starting from init.
 template <class T, class F, class Op>
 T transform_reduce_index(std::size_t n, F f, T init, Op op) {
+  DeviceAccessAll open;
+  count_implicit_to_host(sizeof(T));
   return thrust::transform_reduce(WINNOW_THRUST_POLICY, thrust::counting_iterator<std::size_t>(0),
                                   thrust::counting_iterator<std::size_t>(n), f, init, op);
+}
+
+// out[v] = the first index k in the sorted keys[0..n) with keys[k] >= v, for
+// v = 0 .. values - 1: the row starts of a CSR structure from sorted row keys.
+template <class K, class I>
+void lower_bound_of_each(const K* keys, std::size_t n, int values, I* out) {
+  DeviceAccessAll open;
+  thrust::lower_bound(WINNOW_THRUST_POLICY, keys, keys + n, thrust::counting_iterator<int>(0),
+                      thrust::counting_iterator<int>(values), out);
 }
 
 struct MaxOp {

@@ -52,13 +52,28 @@ class DeviceArray {
     copy_host_to_device(data_, host.data(), bytes());
   }
   void fill_zero() { device_fill_zero(data_, bytes()); }
-  // Grows by host.size() elements, keeping the current ones.
+  // Grows by host.size() elements, keeping the current ones. Capacity grows
+  // geometrically (at least 1.5 times), so a feed that appends a few
+  // spheres every few steps copies only what it adds, not the whole array.
   void append(const std::vector<T>& host) {
-    DeviceArray grown(size_ + host.size());
-    copy_device_to_device(grown.data_, data_, bytes());
-    copy_host_to_device(grown.data_ + size_, host.data(), host.size() * sizeof(T));
-    swap(grown);
+    const std::size_t n = size_ + host.size();
+    if (n > capacity_) {
+      const std::size_t grown = capacity_ + capacity_ / 2;
+      reserve(n > grown ? n : grown);
+    }
+    copy_host_to_device(data_ + size_, host.data(), host.size() * sizeof(T));
+    size_ = n;
   }
+  // Makes room for n elements, keeping the current ones.
+  void reserve(std::size_t n) {
+    if (n <= capacity_) return;
+    T* grown = static_cast<T*>(device_allocate(n * sizeof(T)));
+    copy_device_to_device(grown, data_, bytes());
+    device_free(data_);
+    data_ = grown;
+    capacity_ = n;
+  }
+  std::size_t capacity() const { return capacity_; }
   void copy_to_host(std::vector<T>& host) const {
     host.resize(size_);
     copy_device_to_host(host.data(), data_, bytes());

@@ -1,5 +1,6 @@
 #include "core/device_memory.hpp"
 
+#include <atomic>
 #include <cstdlib>
 #include <cstring>
 #include <new>
@@ -11,8 +12,64 @@
 #else
 #include <omp.h>
 #endif
+#if defined(WINNOW_DEVICE_CHECK)
+#include "core/device_arena.hpp"
+#endif
 
 namespace winnow {
+
+namespace {
+
+// Relaxed atomics: a few nanoseconds per copy, against copies of at least
+// a microsecond on either back end.
+struct Counters {
+  std::atomic<std::uint64_t> to_device_bytes{0}, to_device_calls{0}, to_host_bytes{0}, to_host_calls{0},
+      device_copy_bytes{0}, device_copy_calls{0}, allocations{0}, allocated_bytes{0};
+};
+Counters counters;
+
+void count(std::atomic<std::uint64_t>& bytes, std::atomic<std::uint64_t>& calls, std::size_t n) {
+  bytes.fetch_add(n, std::memory_order_relaxed);
+  calls.fetch_add(1, std::memory_order_relaxed);
+}
+
+}  // namespace
+
+TransferCounters transfer_counters() {
+  TransferCounters t;
+  t.to_device_bytes = counters.to_device_bytes.load(std::memory_order_relaxed);
+  t.to_device_calls = counters.to_device_calls.load(std::memory_order_relaxed);
+  t.to_host_bytes = counters.to_host_bytes.load(std::memory_order_relaxed);
+  t.to_host_calls = counters.to_host_calls.load(std::memory_order_relaxed);
+  t.device_copy_bytes = counters.device_copy_bytes.load(std::memory_order_relaxed);
+  t.device_copy_calls = counters.device_copy_calls.load(std::memory_order_relaxed);
+  t.allocations = counters.allocations.load(std::memory_order_relaxed);
+  t.allocated_bytes = counters.allocated_bytes.load(std::memory_order_relaxed);
+  return t;
+}
+
+TransferCounters operator-(const TransferCounters& a, const TransferCounters& b) {
+  TransferCounters d;
+  d.to_device_bytes = a.to_device_bytes - b.to_device_bytes;
+  d.to_device_calls = a.to_device_calls - b.to_device_calls;
+  d.to_host_bytes = a.to_host_bytes - b.to_host_bytes;
+  d.to_host_calls = a.to_host_calls - b.to_host_calls;
+  d.device_copy_bytes = a.device_copy_bytes - b.device_copy_bytes;
+  d.device_copy_calls = a.device_copy_calls - b.device_copy_calls;
+  d.allocations = a.allocations - b.allocations;
+  d.allocated_bytes = a.allocated_bytes - b.allocated_bytes;
+  return d;
+}
+
+void count_implicit_to_host(std::size_t bytes) { count(counters.to_host_bytes, counters.to_host_calls, bytes); }
+
+bool sync_after_launches() {
+  static const bool on = [] {
+    const char* e = std::getenv("WINNOW_SYNC_LAUNCHES");
+    return e && *e && std::strcmp(e, "0") != 0;
+  }();
+  return on;
+}
 
 #if defined(__CUDACC__)
 namespace {
@@ -26,17 +83,24 @@ void* device_allocate(std::size_t bytes) {
   void* p = nullptr;
   if (bytes == 0) return nullptr;
   check(cudaMalloc(&p, bytes), "cudaMalloc");
+  count(counters.allocated_bytes, counters.allocations, bytes);
   return p;
 }
 void device_free(void* p) noexcept { if (p) cudaFree(p); }
 void copy_host_to_device(void* d, const void* s, std::size_t n) {
-  if (n) check(cudaMemcpy(d, s, n, cudaMemcpyHostToDevice), "copy to device");
+  if (!n) return;
+  count(counters.to_device_bytes, counters.to_device_calls, n);
+  check(cudaMemcpy(d, s, n, cudaMemcpyHostToDevice), "copy to device");
 }
 void copy_device_to_host(void* d, const void* s, std::size_t n) {
-  if (n) check(cudaMemcpy(d, s, n, cudaMemcpyDeviceToHost), "copy to host");
+  if (!n) return;
+  count(counters.to_host_bytes, counters.to_host_calls, n);
+  check(cudaMemcpy(d, s, n, cudaMemcpyDeviceToHost), "copy to host");
 }
 void copy_device_to_device(void* d, const void* s, std::size_t n) {
-  if (n) check(cudaMemcpy(d, s, n, cudaMemcpyDeviceToDevice), "device copy");
+  if (!n) return;
+  count(counters.device_copy_bytes, counters.device_copy_calls, n);
+  check(cudaMemcpy(d, s, n, cudaMemcpyDeviceToDevice), "device copy");
 }
 void device_fill_zero(void* d, std::size_t n) {
   if (n) check(cudaMemset(d, 0, n), "cudaMemset");
@@ -46,6 +110,8 @@ void device_synchronize(const char* where) {
   check(cudaDeviceSynchronize(), where);
 }
 const char* backend_name() { return "cuda"; }
+bool in_device_arena(const void*) { return false; }
+const char* device_check_mechanism() { return "none"; }
 int backend_parallelism() {
   int dev = 0, sms = 0;
   check(cudaGetDevice(&dev), "cudaGetDevice");
@@ -53,20 +119,58 @@ int backend_parallelism() {
   return sms;
 }
 #else
+#if defined(WINNOW_DEVICE_CHECK)
+void* device_allocate(std::size_t bytes) {
+  if (bytes == 0) return nullptr;
+  void* p = device_arena::allocate(bytes);
+  count(counters.allocated_bytes, counters.allocations, bytes);
+  return p;
+}
+void device_free(void* p) noexcept { device_arena::release(p); }
+void open_device_access() { device_arena::open_thread(); }
+void close_device_access() noexcept { device_arena::close_thread(); }
+void open_device_access_all() { device_arena::open_all(); }
+void close_device_access_all() noexcept { device_arena::close_all(); }
+bool in_device_arena(const void* p) { return device_arena::contains(p); }
+const char* device_check_mechanism() { return device_arena::mechanism(); }
+#else
 void* device_allocate(std::size_t bytes) {
   if (bytes == 0) return nullptr;
   const std::size_t rounded = (bytes + 63) / 64 * 64;
   void* p = std::aligned_alloc(64, rounded);
   if (!p) throw std::bad_alloc();
+  count(counters.allocated_bytes, counters.allocations, bytes);
   return p;
 }
 void device_free(void* p) noexcept { std::free(p); }
-void copy_host_to_device(void* d, const void* s, std::size_t n) { if (n) std::memcpy(d, s, n); }
-void copy_device_to_host(void* d, const void* s, std::size_t n) { if (n) std::memcpy(d, s, n); }
-void copy_device_to_device(void* d, const void* s, std::size_t n) { if (n) std::memmove(d, s, n); }
-void device_fill_zero(void* d, std::size_t n) { if (n) std::memset(d, 0, n); }
+bool in_device_arena(const void*) { return false; }
+const char* device_check_mechanism() { return "none"; }
+#endif
+void copy_host_to_device(void* d, const void* s, std::size_t n) {
+  if (!n) return;
+  count(counters.to_device_bytes, counters.to_device_calls, n);
+  DeviceAccess open;
+  std::memcpy(d, s, n);
+}
+void copy_device_to_host(void* d, const void* s, std::size_t n) {
+  if (!n) return;
+  count(counters.to_host_bytes, counters.to_host_calls, n);
+  DeviceAccess open;
+  std::memcpy(d, s, n);
+}
+void copy_device_to_device(void* d, const void* s, std::size_t n) {
+  if (!n) return;
+  count(counters.device_copy_bytes, counters.device_copy_calls, n);
+  DeviceAccess open;
+  std::memmove(d, s, n);
+}
+void device_fill_zero(void* d, std::size_t n) {
+  if (!n) return;
+  DeviceAccess open;
+  std::memset(d, 0, n);
+}
 void device_synchronize(const char*) {}
-const char* backend_name() { return "openmp"; }
+const char* backend_name() { return kDeviceCheck ? "openmp-device-check" : "openmp"; }
 int backend_parallelism() { return omp_get_max_threads(); }
 #endif
 

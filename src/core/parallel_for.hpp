@@ -2,6 +2,10 @@
 // The one launch primitive: run f(i) for i in [0, n). Under nvcc it is a CUDA
 // kernel with a grid-stride loop; under g++ it is an OpenMP loop handing out
 // chunks of 1024 indices on demand (bed bottoms and tops differ in cost).
+// parallel_for_items is the same for coarse items (a CFD x-line, a chunk of
+// lines: hundreds to thousands of items of hundreds of cells each), which
+// 1024-index chunks would put all on one thread: on the CPU they go out in
+// equal static blocks; on the GPU it is parallel_for unchanged.
 // Each index writes only its own outputs, so results do not depend on the
 // number of threads or on which thread ran which chunk.
 // A CUDA build compiles kernel files with nvcc. Were this header pulled into a
@@ -13,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/device_memory.hpp"
 #include "core/hd.hpp"
 
 #if defined(__CUDACC__)
@@ -30,22 +35,50 @@ __global__ void parallel_for_kernel(std::size_t n, F f) {
   for (std::size_t i = std::size_t(blockIdx.x) * blockDim.x + threadIdx.x; i < n; i += stride) f(i);
 }
 
+// A launch that failed, or (WINNOW_SYNC_LAUNCHES=1) a kernel that faulted,
+// is reported with the file and line of its parallel_for.
+inline void check_launch(cudaError_t err, const char* file, int line) {
+  if (err != cudaSuccess)
+    throw std::runtime_error(std::string("kernel at ") + file + ":" + std::to_string(line) + ": " +
+                             cudaGetErrorString(err));
+}
+
 template <class F>
-void parallel_for(std::size_t n, F f) {
+void parallel_for(std::size_t n, F f, const char* file = __builtin_FILE(), int line = __builtin_LINE()) {
   if (n == 0) return;
   constexpr unsigned block = 256;
   const std::size_t blocks = (n + block - 1) / block;
   const unsigned grid = blocks > 65535u * 32u ? 65535u * 32u : unsigned(blocks);
   parallel_for_kernel<<<grid, block>>>(n, f);
-  const cudaError_t err = cudaGetLastError();
-  if (err != cudaSuccess) throw std::runtime_error(std::string("kernel launch: ") + cudaGetErrorString(err));
+  check_launch(cudaGetLastError(), file, line);
+  if (sync_after_launches()) check_launch(cudaDeviceSynchronize(), file, line);
+}
+
+template <class F>
+void parallel_for_items(std::size_t n, F f, const char* file = __builtin_FILE(), int line = __builtin_LINE()) {
+  parallel_for(n, f, file, line);
 }
 #else
 template <class F>
 void parallel_for(std::size_t n, F f) {
   const std::int64_t count = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(dynamic, 1024)
-  for (std::int64_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
+#pragma omp parallel
+  {
+    DeviceAccess open;  // this thread of the team
+#pragma omp for schedule(dynamic, 1024)
+    for (std::int64_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
+  }
+}
+
+template <class F>
+void parallel_for_items(std::size_t n, F f) {
+  const std::int64_t count = static_cast<std::int64_t>(n);
+#pragma omp parallel
+  {
+    DeviceAccess open;
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
+  }
 }
 #endif
 

@@ -7,6 +7,7 @@
 
 #include "dem/integrator.hpp"
 #include "dem/outlet_removal.hpp"
+#include "dem/particle_gather.hpp"
 
 namespace winnow {
 
@@ -97,31 +98,39 @@ void DemSystem::run(long steps) {
 void DemSystem::remove_outlet_particles() {
   const std::size_t n = particles_.size();
   if (n == 0) return;
-  flag_outlet_particles(particles_, outlets_device_, flags_);
-  const std::size_t taken = count_flagged(flags_);
-  if (taken == 0) return;
-  // Rare: tally on the host, in index order, then drop them in a rebuild.
-  const std::vector<std::uint8_t> flags = flags_.to_host();
-  const std::vector<double> mass = particles_.mass.to_host();
-  for (std::size_t i = 0; i < n; ++i)
-    if (flags[i]) {
-      ++outlet_totals_.count[flags[i] - 1u];
-      outlet_totals_.mass[flags[i] - 1u] += mass[i];
-    }
-  remove_flagged(taken);
+  flag_outlet_particles(particles_, outlets_device_, flags_, outlet_hit_);
+  if (!outlet_hit_.raised()) return;  // one 4-byte copy on most steps
+  outlet_hit_.clear();
+  // Rare: tally on the host, in index order, only the particles taken.
+  std::vector<std::uint8_t> taken;
+  std::vector<double> mass;
+  gather_flagged(particles_, flags_, taken, mass, gather_);
+  for (std::size_t k = 0; k < taken.size(); ++k) {
+    ++outlet_totals_.count[taken[k] - 1u];
+    outlet_totals_.mass[taken[k] - 1u] += mass[k];
+  }
+  remove_flagged(taken.size());
 }
 
 bool DemSystem::insert_due_particles() {
   bool any_due = false;
   for (const Inserter& ins : inserters_) any_due = any_due || ins.due(time_);
   if (!any_due) return false;
-  HostParticles current = particles_.download();
+  // Only the spheres near each inserter cross to the host (and one scalar,
+  // the largest radius); the spheres added in this call are on the host.
+  const double on_device = largest_particle_radius(particles_);
   HostParticles added;
   for (Inserter& ins : inserters_) {
     if (!ins.due(time_)) continue;
-    const HostParticles batch = ins.insert(time_, current, next_id_, walls_, &meshes_);
+    double largest = on_device;
+    for (double r : added.radius) largest = std::max(largest, r);
+    Vec3 lo, hi;
+    ins.neighbourhood(largest, lo, hi);
+    HostParticles near = particles_in_box(particles_, lo, hi, gather_);
+    near.pos.insert(near.pos.end(), added.pos.begin(), added.pos.end());  // later inserters avoid these too
+    near.radius.insert(near.radius.end(), added.radius.begin(), added.radius.end());
+    const HostParticles batch = ins.insert(time_, near, next_id_, walls_, &meshes_, 1000, largest);
     next_id_ += std::int64_t(batch.size());
-    current.append(batch);  // later inserters must avoid these too
     added.append(batch);
   }
   if (added.size() == 0) return false;

@@ -11,6 +11,7 @@
 #include "dem/mesh_walls.hpp"
 #include "dem/neighbor_list.hpp"
 #include "dem/outlets.hpp"
+#include "dem/particle_gather.hpp"
 #include "dem/particles.hpp"
 #include "dem/periodic_box.hpp"
 #include "dem/walls.hpp"
@@ -98,6 +99,8 @@ class DemSystem {
   MeshWalls meshes_;
   DeviceArray<Outlet> outlets_device_;
   DeviceArray<std::uint8_t> flags_;  // outlets: 0 stays, k + 1 taken by outlet k
+  DeviceFlag outlet_hit_;            // some particle is in an outlet this step
+  GatherScratch gather_;
   OutletTotals outlet_totals_;
   std::vector<Inserter> inserters_;
   std::int64_t next_id_ = 0;  // ids are never reused, also after removals

@@ -154,23 +154,32 @@ Vec3 Inserter::draw_centre(double r) {
   return f.center + a * f.axis_u + b * cross(f.normal, f.axis_u) + (r * (1.0 + face_clearance)) * f.normal;
 }
 
+void Inserter::neighbourhood(double largest_existing, Vec3& lo, Vec3& hi) const {
+  const double largest = std::fmax(spec_.size.max_radius(), largest_existing);
+  const double reach = spec_.size.max_radius() + largest;
+  placement_box(lo, hi);
+  lo = lo - Vec3{reach, reach, reach};
+  hi = hi + Vec3{reach, reach, reach};
+}
+
 HostParticles Inserter::insert(double t, const HostParticles& existing, std::int64_t next_id,
-                               const std::vector<Wall>& walls, const MeshWalls* meshes, int attempts) {
+                               const std::vector<Wall>& walls, const MeshWalls* meshes, int attempts,
+                               double largest_existing) {
   HostParticles out;
   if (!due(t)) return out;
   double largest = spec_.size.max_radius();
-  for (double r : existing.radius) largest = std::fmax(largest, r);
+  if (largest_existing >= 0.0)
+    largest = std::fmax(largest, largest_existing);
+  else
+    for (double r : existing.radius) largest = std::fmax(largest, r);
   // The grid holds whatever could touch a sphere placed here. Keys hash
   // cell coordinates, so a collision only costs extra distance tests.
   OverlapGrid grid(2.0 * largest);
-  const double reach = spec_.size.max_radius() + largest;
   Vec3 lo, hi;
-  placement_box(lo, hi);
-  for (std::size_t i = 0; i < existing.size(); ++i) {
+  neighbourhood(largest, lo, hi);
+  for (std::size_t i = 0; i < existing.pos.size(); ++i) {
     const Vec3 x = existing.pos[i];
-    if (x.x < lo.x - reach || x.x > hi.x + reach || x.y < lo.y - reach || x.y > hi.y + reach ||
-        x.z < lo.z - reach || x.z > hi.z + reach)
-      continue;
+    if (x.x < lo.x || x.x > hi.x || x.y < lo.y || x.y > hi.y || x.z < lo.z || x.z > hi.z) continue;
     grid.add(x, existing.radius[i]);
   }
   auto find_spot = [&](double r, Vec3& x) {

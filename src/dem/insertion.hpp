@@ -68,13 +68,20 @@ class Inserter {
   long target(double t) const;
   bool due(double t) const;
 
-  // Places the spheres due by t among `existing` (any order) without
-  // overlaps, with each other, the walls or the mesh walls, ids from next_id on.
-  // Spheres that find no free spot in `attempts` tries stay due for a later
-  // call (after ten such misses in a row the call gives up).
+  // Places the spheres due by t among `existing` (any order; only pos and
+  // radius are read) without overlaps, with each other, the walls or the
+  // mesh walls, ids from next_id on. Spheres that find no free spot in
+  // `attempts` tries stay due for a later call (after ten such misses in a
+  // row the call gives up). `largest_existing` >= 0 is the largest radius
+  // of all spheres in the system: then `existing` need only hold those in
+  // neighbourhood(largest_existing) (the DEM system gathers just those
+  // from device memory); < 0: the largest of `existing`.
   HostParticles insert(double t, const HostParticles& existing, std::int64_t next_id,
                        const std::vector<Wall>& walls = {}, const MeshWalls* meshes = nullptr,
-                       int attempts = 1000);
+                       int attempts = 1000, double largest_existing = -1.0);
+  // The box outside which no existing sphere (radius at most
+  // largest_existing) can touch a sphere this inserter places.
+  void neighbourhood(double largest_existing, Vec3& lo, Vec3& hi) const;
 
   long inserted() const { return inserted_; }
   double inserted_mass() const { return inserted_mass_; }

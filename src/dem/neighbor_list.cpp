@@ -5,9 +5,9 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <stdexcept>
-#include <thrust/binary_search.h>
 
 #include "core/algorithms.hpp"
+#include "core/device_flag.hpp"
 #include "core/parallel_for.hpp"
 #include "core/permute.hpp"
 
@@ -299,9 +299,15 @@ struct LevelGrid {
 bool NeighborList::needs_rebuild(const Particles& p) const {
   if (!built_ || pos_at_build_.size() != p.size()) return true;
   if (p.size() == 0) return false;
-  const double max2 =
-      transform_reduce_index(p.size(), Displacement2{p.pos.data(), pos_at_build_.data(), box_}, 0.0, MaxOp{});
-  return max2 > 0.25 * skin_ * skin_;
+  // A flag raised by any particle past half the skin (sticky until the
+  // next build), read with one 4-byte copy: no reduction per step.
+  const Displacement2 d2{p.pos.data(), pos_at_build_.data(), box_};
+  const double limit = 0.25 * skin_ * skin_;
+  int* moved = moved_.data();
+  parallel_for(p.size(), [=] WINNOW_HD(std::size_t i) {
+    if (d2(i) > limit) raise_flag(moved);
+  });
+  return moved_.raised();
 }
 
 void NeighborList::bin_and_sort(Particles& p, const std::uint8_t* remove, std::size_t n_keep) {
@@ -476,8 +482,7 @@ void NeighborList::build_cell_table(const Particles& p, std::size_t n_keep) {
   });
   stable_sort_by_key(bucket, perm, std::size_t(n_cells));
   permute_in_place(cells_, perm, cells_scratch_);
-  thrust::lower_bound(WINNOW_THRUST_POLICY, bucket, bucket + n_cells, thrust::counting_iterator<int>(0),
-                      thrust::counting_iterator<int>(int(buckets + 1)), bucket_start_.data());
+  lower_bound_of_each(bucket, std::size_t(n_cells), int(buckets + 1), bucket_start_.data());
 }
 
 void NeighborList::count_and_fill(Particles& p) {
@@ -569,8 +574,7 @@ void NeighborList::build_reverse(std::size_t n) {
   int* slot = reverse_slot.data();
   parallel_for(m, [=] WINNOW_HD(std::size_t q) { slot[rp[q]] = int(q); });
   reverse_start.resize(n + 1);
-  thrust::lower_bound(WINNOW_THRUST_POLICY, keys.data(), keys.data() + m, thrust::counting_iterator<int>(0),
-                      thrust::counting_iterator<int>(int(n + 1)), reverse_start.data());
+  lower_bound_of_each(keys.data(), m, int(n + 1), reverse_start.data());
 }
 
 void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t* remove, std::size_t removed) {
@@ -617,6 +621,7 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   std::uint8_t* t = touching.data();
   parallel_for(m, [=] WINNOW_HD(std::size_t k) { t[k] = 1; });
   pos_at_build_ = p.pos;
+  moved_.clear();
   built_ = true;
   ++rebuilds_;
   device_synchronize("neighbour-list rebuild");
@@ -661,6 +666,7 @@ void NeighborList::restore(const NeighborListState& s, std::size_t n) {
   force_on_j.assign(s.force_on_j);
   torque_on_j.assign(s.torque_on_j);
   touching.assign(s.touching);
+  moved_.clear();
   built_ = true;
 }
 

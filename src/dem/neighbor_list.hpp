@@ -31,6 +31,7 @@
 #include <cstdint>
 
 #include "core/device_array.hpp"
+#include "core/device_flag.hpp"
 #include "core/vec3.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/dem_state.hpp"
@@ -69,8 +70,8 @@ class NeighborList {
   NeighborList(double skin, const PeriodicBox& box, int max_levels = 0)
       : skin_(skin), box_(box), max_levels_(max_levels) {}
 
-  // True before the first build and once the largest displacement since the
-  // last build exceeds skin/2.
+  // True before the first build and once some particle's displacement
+  // since the last build has exceeded skin/2.
   bool needs_rebuild(const Particles& p) const;
 
   // Sorts the particles by level and cell (permuting them and their wall
@@ -136,6 +137,7 @@ class NeighborList {
   double build_seconds_ = 0.0;
   NeighborLevels levels_;
   DeviceArray<Vec3> pos_at_build_;
+  mutable DeviceFlag moved_;  // some particle moved past half the skin since the build
   DeviceArray<std::uint64_t> keys_;  // (level, Morton index of the cell) of each particle, sorted
   DeviceArray<int> order_;
   // Dense levels: particles of cell c are [cell_start_[c], cell_end_[c]).

@@ -3,13 +3,15 @@
 #include <cstdint>
 
 #include "core/device_array.hpp"
+#include "core/device_flag.hpp"
 #include "dem/outlets.hpp"
 #include "dem/particles.hpp"
 
 namespace winnow {
 
-// flags[i] = k + 1 if outlet k (the first that does) holds particle i, else 0.
-void flag_outlet_particles(Particles& p, const DeviceArray<Outlet>& outlets, DeviceArray<std::uint8_t>& flags);
-std::size_t count_flagged(const DeviceArray<std::uint8_t>& flags);
+// flags[i] = k + 1 if outlet k (the first that does) holds particle i, else
+// 0; raises `any` if some outlet holds a particle.
+void flag_outlet_particles(Particles& p, const DeviceArray<Outlet>& outlets, DeviceArray<std::uint8_t>& flags,
+                           DeviceFlag& any);
 
 }  // namespace winnow
