@@ -3,6 +3,7 @@ project(winnow VERSION 0.1.0 LANGUAGES C CXX)
 
 option(WINNOW_CUDA "Compile the shared kernels with nvcc for NVIDIA GPUs" OFF)
 option(WINNOW_BUILD_TESTS "Build the test suite" ON)
+option(WINNOW_CUDA_FMAD "Let nvcc fuse multiply-adds (OFF: -fmad=false, for bitwise GPU-CPU comparisons)" ON)
 option(WINNOW_DEVICE_CHECK "CPU build whose device memory traps host access outside kernels (docs/architecture.md)" OFF)
 if(WINNOW_DEVICE_CHECK AND WINNOW_CUDA)
   message(FATAL_ERROR "WINNOW_DEVICE_CHECK checks the CPU back end; it cannot be combined with WINNOW_CUDA")

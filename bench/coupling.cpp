@@ -105,13 +105,22 @@ int main(int argc, char** argv) {
   FluidCoupling coupling(sys, cs);
   coupling.enable_timing(true);
   coupling.set_mesh(mesh, substeps * dt * (1.0 - 1e-9));
-  coupling.set_fluid(upward_air(mesh.size(), gas_velocity));
+  const FluidState air = upward_air(mesh.size(), gas_velocity);
+  coupling.set_fluid(air);
   const CouplingTimings before = coupling.timings();
   const long steps_before = sys.step_count();
+  // Each CFD step as the server runs it: the fields in, the sub-steps, the
+  // cell results out (the copies the protocol's arrays cost on a GPU).
+  const TransferCounters copies_before = transfer_counters();
   t0 = std::chrono::steady_clock::now();
-  for (long k = 0; k < cfd_steps; ++k) coupling.advance();
+  for (long k = 0; k < cfd_steps; ++k) {
+    if (k > 0) coupling.set_fluid(air);
+    coupling.advance();
+    (void)coupling.cell_results().download();
+  }
   device_synchronize("coupled steps");
   const double coupled_seconds = bench::seconds_since(t0);
+  const TransferCounters copies = transfer_counters() - copies_before;
   const long coupled_steps = sys.step_count() - steps_before;
   const CouplingTimings& t = coupling.timings();
 
@@ -128,9 +137,12 @@ int main(int argc, char** argv) {
       "\"dem_step_ns_per_particle\":%.4g,\"coupled_step_ns_per_particle\":%.4g,"
       "\"fluid_force_ns_per_particle_step\":%.4g,\"particle_void_fraction_ns_per_particle_step\":%.4g,"
       "\"cell_pass_ns_per_particle_step\":%.4g,\"cell_pass_ns_per_particle_per_cfd_step\":%.4g,"
-      "\"coupling_over_dem\":%.4g,\"backend\":\"%s\",\"threads\":%d}\n",
+      "\"coupling_over_dem\":%.4g,\"bytes_to_device_per_cfd_step\":%.6g,\"bytes_to_host_per_cfd_step\":%.6g,"
+      "\"copies_per_cfd_step\":%.4g,\"backend\":\"%s\",\"threads\":%d}\n",
       long(n), mesh.size(), cell, cell_coupling_mode_name(cs.cell_mode), drag_void_fraction_name(cs.drag_void_fraction),
       coupling.substeps(), cfd_steps, dem_ns, coupled_ns, force_ns, eps_ns, cells_ns, cells_ns * coupling.substeps(),
-      (force_ns + eps_ns + cells_ns) / dem_ns, backend_name(), backend_parallelism());
+      (force_ns + eps_ns + cells_ns) / dem_ns, double(copies.to_device_bytes) / double(cfd_steps),
+      double(copies.to_host_bytes) / double(cfd_steps), double(copies.crossed_calls()) / double(cfd_steps),
+      backend_name(), backend_parallelism());
   return 0;
 }

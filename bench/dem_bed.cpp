@@ -45,10 +45,12 @@ int main(int argc, char** argv) {
   const double settle_seconds = bench::seconds_since(t0);
   const long rebuilds_before = sys.neighbors().rebuild_count();
 
+  const TransferCounters copies_before = transfer_counters();
   t0 = std::chrono::steady_clock::now();
   sys.run(steps);
   device_synchronize("timed steps");
   const double seconds = bench::seconds_since(t0);
+  const TransferCounters copies = transfer_counters() - copies_before;
 
   const Diagnostics d = sys.diagnostics();
   const double n = double(sys.particles().size());
@@ -56,9 +58,12 @@ int main(int argc, char** argv) {
       "{\"benchmark\":\"dem_bed\",\"particles\":%ld,\"steps\":%ld,\"seconds\":%.6g,\"particle_steps_per_second\":%.6g,"
       "\"neighbor_list_rebuilds\":%ld,\"contacts_per_particle\":%.4g,\"neighbor_pairs_per_particle\":%.4g,"
       "\"kinetic_energy\":%.6g,\"max_overlap_ratio\":%.4g,\"settle_steps\":%ld,\"settle_seconds\":%.6g,"
+      "\"bytes_to_device_per_step\":%.6g,\"bytes_to_host_per_step\":%.6g,\"copies_per_step\":%.4g,"
       "\"backend\":\"%s\",\"threads\":%d}\n",
       long(n), steps, seconds, n * double(steps) / seconds, sys.neighbors().rebuild_count() - rebuilds_before,
       2.0 * double(d.particle_contacts) / n, double(sys.neighbors().pair_count()) / n, d.kinetic_energy,
-      d.max_overlap_ratio, settle, settle_seconds, backend_name(), backend_parallelism());
+      d.max_overlap_ratio, settle, settle_seconds, double(copies.to_device_bytes) / double(steps),
+      double(copies.to_host_bytes) / double(steps), double(copies.crossed_calls()) / double(steps), backend_name(),
+      backend_parallelism());
   return 0;
 }

@@ -452,3 +452,56 @@ TEST(NeighborSearch, BidispersePileIsTheSameOnOneAndTwoThreads) {
     ASSERT_EQ(std::memcmp(&one.omega[i], &two.omega[i], sizeof(Vec3)), 0) << "particle " << i;
   }
 }
+
+// Pairs placed at the cutoff r_i + r_j + skin to within a few units in the
+// last place, in random directions: the list holds exactly those whose
+// rounding-exact squared distance (core/exact_math.hpp, as the search
+// evaluates it) is below the squared cutoff, and the count and fill passes
+// agree on every one (a disagreement would throw). On the CPU this is a
+// consistency test of the search against its own arithmetic; on a GPU
+// (scripts/gpu-check) it shows the device decides borderline pairs as the
+// host does, FMA contraction notwithstanding.
+TEST(NeighborList, BorderlinePairsAreDecidedByExactArithmetic) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 2700.0, 0.5, 0.3));
+  const double r = 1e-3, skin = 0.3e-3, cut = 2 * r + skin;
+  std::mt19937 rng(5);
+  std::normal_distribution<double> gauss;
+  int pairs = 0;
+  for (int a = 0; a < 12; ++a)
+    for (int b = 0; b < 12; ++b) {
+      const Vec3 c{0.02 * a, 0.02 * b, 0.0};
+      Vec3 dir{gauss(rng), gauss(rng), gauss(rng)};
+      dir = (1.0 / norm(dir)) * dir;
+      const int ulps = (a * 12 + b) % 9 - 4;  // -4 .. +4 units of 2^-52 relative
+      const double sep = cut * (1.0 + ulps * 0x1p-52);
+      s.add_sphere(c, {}, r);
+      s.add_sphere(c + sep * dir, {}, r);
+      ++pairs;
+    }
+  s.settings.time_step = 1e-6;
+  s.settings.skin = skin;
+  DemSystem sys = s.make();
+  const HostParticles p = sys.particles().download();
+  const std::vector<int> rows = sys.neighbors().row_start.to_host();
+  const std::vector<int> partner = sys.neighbors().partner.to_host();
+  std::set<std::pair<std::int64_t, std::int64_t>> listed;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (int k = rows[i]; k < rows[i + 1]; ++k) {
+      const std::int64_t u = p.id[i], v = p.id[std::size_t(partner[std::size_t(k)])];
+      listed.insert({std::min(u, v), std::max(u, v)});
+    }
+  const std::vector<std::size_t> at = p.index_by_id();
+  int inside = 0, outside = 0;
+  for (int q = 0; q < pairs; ++q) {
+    const std::size_t i = at[std::size_t(2 * q)], j = at[std::size_t(2 * q + 1)];
+    const double c = p.radius[i] + p.radius[j] + skin;
+    const bool within = exact_norm2(p.pos[i] - p.pos[j]) < exact_mul(c, c);
+    within ? ++inside : ++outside;
+    EXPECT_EQ(listed.count({2 * q, 2 * q + 1}), within ? 1u : 0u) << "pair " << q;
+  }
+  EXPECT_EQ(listed.size(), std::size_t(inside));
+  // Both sides of the boundary are exercised.
+  EXPECT_GT(inside, 20);
+  EXPECT_GT(outside, 20);
+}

@@ -23,7 +23,20 @@
 
 #if defined(__CUDACC__)
 #include <thrust/system/cuda/execution_policy.h>
-#define WINNOW_THRUST_POLICY thrust::cuda::par
+namespace winnow {
+// Thrust's temporary storage from core/device_memory's pool (no cudaFree,
+// which would synchronise the device, after every sort, scan or reduce).
+struct ThrustTemporaries {
+  using value_type = char;
+  char* allocate(std::ptrdiff_t n) { return static_cast<char*>(device_allocate(std::size_t(n))); }
+  void deallocate(char* p, std::size_t) noexcept { device_free(p); }
+};
+inline ThrustTemporaries& thrust_temporaries() {
+  static ThrustTemporaries a;
+  return a;
+}
+}  // namespace winnow
+#define WINNOW_THRUST_POLICY thrust::cuda::par(winnow::thrust_temporaries())
 #else
 #include <thrust/system/omp/execution_policy.h>
 #define WINNOW_THRUST_POLICY thrust::omp::par

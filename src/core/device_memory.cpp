@@ -61,6 +61,19 @@ TransferCounters operator-(const TransferCounters& a, const TransferCounters& b)
   return d;
 }
 
+TransferCounters operator+(const TransferCounters& a, const TransferCounters& b) {
+  TransferCounters s;
+  s.to_device_bytes = a.to_device_bytes + b.to_device_bytes;
+  s.to_device_calls = a.to_device_calls + b.to_device_calls;
+  s.to_host_bytes = a.to_host_bytes + b.to_host_bytes;
+  s.to_host_calls = a.to_host_calls + b.to_host_calls;
+  s.device_copy_bytes = a.device_copy_bytes + b.device_copy_bytes;
+  s.device_copy_calls = a.device_copy_calls + b.device_copy_calls;
+  s.allocations = a.allocations + b.allocations;
+  s.allocated_bytes = a.allocated_bytes + b.allocated_bytes;
+  return s;
+}
+
 void count_implicit_to_host(std::size_t bytes) { count(counters.to_host_bytes, counters.to_host_calls, bytes); }
 
 bool sync_after_launches() {
@@ -79,14 +92,44 @@ void check(cudaError_t err, const char* what) {
 }
 }  // namespace
 
+namespace {
+// Stream-ordered allocation from the device's default pool, which keeps
+// what is freed (release threshold: unlimited) and hands it out again:
+// cudaFree synchronises the whole device, and a rebuild or a Thrust call
+// that allocates and frees its temporaries would otherwise stall every
+// launch queued behind it. Falls back to cudaMalloc where pools are absent.
+bool use_pool() {
+  static const bool pool = [] {
+    int dev = 0, supported = 0;
+    if (cudaGetDevice(&dev) != cudaSuccess) return false;
+    if (cudaDeviceGetAttribute(&supported, cudaDevAttrMemoryPoolsSupported, dev) != cudaSuccess || !supported)
+      return false;
+    cudaMemPool_t p;
+    if (cudaDeviceGetDefaultMemPool(&p, dev) != cudaSuccess) return false;
+    std::uint64_t keep = ~std::uint64_t(0);
+    return cudaMemPoolSetAttribute(p, cudaMemPoolAttrReleaseThreshold, &keep) == cudaSuccess;
+  }();
+  return pool;
+}
+}  // namespace
+
 void* device_allocate(std::size_t bytes) {
   void* p = nullptr;
   if (bytes == 0) return nullptr;
-  check(cudaMalloc(&p, bytes), "cudaMalloc");
+  if (use_pool())
+    check(cudaMallocAsync(&p, bytes, 0), "cudaMallocAsync");
+  else
+    check(cudaMalloc(&p, bytes), "cudaMalloc");
   count(counters.allocated_bytes, counters.allocations, bytes);
   return p;
 }
-void device_free(void* p) noexcept { if (p) cudaFree(p); }
+void device_free(void* p) noexcept {
+  if (!p) return;
+  if (use_pool())
+    cudaFreeAsync(p, 0);
+  else
+    cudaFree(p);
+}
 void copy_host_to_device(void* d, const void* s, std::size_t n) {
   if (!n) return;
   count(counters.to_device_bytes, counters.to_device_calls, n);

@@ -39,6 +39,7 @@ struct TransferCounters {
 };
 TransferCounters transfer_counters();
 TransferCounters operator-(const TransferCounters& a, const TransferCounters& b);
+TransferCounters operator+(const TransferCounters& a, const TransferCounters& b);
 // A copy CCCL makes by itself (a reduction's result read back by the host):
 // the algorithm wrappers report it here so the counters miss nothing.
 void count_implicit_to_host(std::size_t bytes);

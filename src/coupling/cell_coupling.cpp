@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/algorithms.hpp"
+#include "core/device_flag.hpp"
 #include "core/parallel_for.hpp"
 #include "coupling/overlap_volume.hpp"
 
@@ -287,22 +288,35 @@ void CellCoupling::list_share_pairs(const PeriodicBox& box) {
   int* order = pair_order_.data();
   int* slot = pair_slot_.data();
   double* weight = pair_weight_.data();
+  const int* count_of = pair_count_.data();
+  int* disagree = fill_mismatch_.data();
+  // Each slot's pairs stay inside its row; a row not filled exactly (the
+  // passes share exact_distance2, so a back end would have rounded the
+  // same test two ways) is reported below.
   parallel_for(n, [=] WINNOW_HD(std::size_t k) {
     int q = start_of[k];
+    const int end = q + count_of[k];
     const double z = norm_of[k], h2 = support2[k];
     auto emit = [&](int cell, double w) {
-      key[q] = cell;
-      order[q] = q;
-      slot[q] = int(k);
-      weight[q] = w;
+      if (q < end) {
+        key[q] = cell;
+        order[q] = q;
+        slot[q] = int(k);
+        weight[q] = w;
+      }
       ++q;
     };
     if (!(z > 0.0)) {
       emit(host_of[k], 1.0);
-      return;
+    } else {
+      for_each_share_pair(tree, view.pos[k], h2, im,
+                          [&](int cell, double d2) { emit(cell, share_kernel(d2, h2) / z); });
     }
-    for_each_share_pair(tree, view.pos[k], h2, im, [&](int cell, double d2) { emit(cell, share_kernel(d2, h2) / z); });
+    if (q != end) raise_flag(disagree);
   });
+  if (fill_mismatch_.raised())
+    throw std::logic_error("cell coupling: the count and fill passes found different particle-cell pairs (a back "
+                           "end rounded the same distance test two ways); please report this with the case");
   stable_sort_by_key(key, order, total);
   const std::size_t m = volume_.size();
   cell_pair_start_.resize(m);

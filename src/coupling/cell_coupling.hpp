@@ -64,6 +64,7 @@
 #include <vector>
 
 #include "core/device_array.hpp"
+#include "core/device_flag.hpp"
 #include "core/vec3.hpp"
 #include "coupling/cell_locator.hpp"
 #include "coupling/fluid_field.hpp"
@@ -168,6 +169,7 @@ class CellCoupling {
   // the number of its (cell, image) pairs and where they start.
   DeviceArray<double> support2_, norm_;
   DeviceArray<int> host_, pair_count_, pair_start_;
+  DeviceFlag fill_mismatch_;  // list_share_pairs disagreed with share_normalisation (never, with exact_math)
   // Per pair: cell (sorted), the pair's index before the sort, its slot and
   // weight w_pc; per cell the run [cell_pair_start, cell_pair_end) of the
   // sorted pairs.

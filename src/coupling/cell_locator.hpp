@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/device_array.hpp"
+#include "core/exact_math.hpp"
 #include "core/hd.hpp"
 #include "core/vec3.hpp"
 
@@ -94,19 +95,9 @@ WINNOW_HD_INLINE NearestCell nearest_cell(const CellLocatorView& t, Vec3 q, int 
   return best;
 }
 
-// Squared distance |q - p|^2, evaluated the same way wherever it is used:
-// on the device with explicitly rounded operations (nvcc would otherwise be
-// free to fuse a multiply and an add, differently at different call sites),
-// on the host as plain operations. Two passes that test the same pair
-// against the same radius with it agree on the pair bit for bit.
-WINNOW_HD_INLINE double exact_distance2(Vec3 q, Vec3 p) {
-  const double dx = q.x - p.x, dy = q.y - p.y, dz = q.z - p.z;
-#if defined(__CUDA_ARCH__)
-  return __dadd_rn(__dadd_rn(__dmul_rn(dx, dx), __dmul_rn(dy, dy)), __dmul_rn(dz, dz));
-#else
-  return dx * dx + dy * dy + dz * dz;
-#endif
-}
+// exact_distance2 (core/exact_math.hpp): on the device with explicitly
+// rounded operations, so two passes that test the same pair against the
+// same radius agree on it bit for bit.
 
 // Calls visit(cell, d2) for every centre p with d2 = exact_distance2(q, p)
 // < r2 (strictly), each once, in a fixed depth-first order (the same on

@@ -8,6 +8,7 @@
 
 #include "core/algorithms.hpp"
 #include "core/device_flag.hpp"
+#include "core/exact_math.hpp"
 #include "core/parallel_for.hpp"
 #include "core/permute.hpp"
 
@@ -190,12 +191,14 @@ struct LevelGrid {
 
   // Particles j >= first of one cell within the cutoff of i (the nearest
   // image's distance; without periodic axes that is the plain difference).
+  // Rounding-exact (core/exact_math.hpp): the count and the fill pass, and
+  // every back end, decide each borderline pair the same way.
   template <bool Periodic, class Visit>
   WINNOW_HD_INLINE void scan(int first, int end, Vec3 xi, double ri, Visit& visit) const {
     for (int j = first; j < end; ++j) {
       const double cut = ri + radius[j] + skin;
       const Vec3 d = Periodic ? box.minimum_image(xi - pos[j]) : xi - pos[j];
-      if (norm2(d) < cut * cut) visit(j);
+      if (exact_norm2(d) < exact_mul(cut, cut)) visit(j);
     }
   }
 
@@ -266,7 +269,7 @@ struct LevelGrid {
     // spans at most 3 cells per axis, mostly 2. A small margin covers rounding.
     const double xs[3] = {xi.x, xi.y, xi.z}, os[3] = {lv.origin.x, lv.origin.y, lv.origin.z};
     for (int b = a + 1; b < lv.count; ++b) {
-      const double w = (ri + 0.5 * (lv.cell[b] + skin)) * (1.0 + 1e-9);
+      const double w = exact_mul(exact_add(ri, exact_mul(0.5, lv.cell[b] + skin)), 1.0 + 1e-9);
       const double ws[3] = {lv.width[b].x, lv.width[b].y, lv.width[b].z};
       const int* nb = lv.dims[b];
       int lo[3], hi[3];
@@ -508,14 +511,25 @@ void NeighborList::count_and_fill(Particles& p) {
   std::int64_t* pid = partner_id.data();
   const int* rows = row_start.data();
   const std::int64_t* ids = p.id.data();
+  int* disagree = fill_mismatch_.data();
+  // Each fill stays inside its row, and a row the fill does not fill
+  // exactly is reported: the passes share their arithmetic (exact_math), so
+  // this would mean a back end rounds the same expression two ways.
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {
     int k = rows[i];
+    const int end = rows[i + 1];
     grid.for_each_neighbor(int(i), [&](int j) {
-      part[k] = j;
-      pid[k] = ids[j];
+      if (k < end) {
+        part[k] = j;
+        pid[k] = ids[j];
+      }
       ++k;
     });
+    if (k != end) raise_flag(disagree);
   });
+  if (fill_mismatch_.raised())
+    throw std::logic_error("neighbour list: the count and fill passes found different pairs (a back end rounded "
+                           "the same distance test two ways); please report this with the case");
 }
 
 void NeighborList::carry_history(const DeviceArray<int>& old_row_start,

@@ -138,6 +138,7 @@ class NeighborList {
   NeighborLevels levels_;
   DeviceArray<Vec3> pos_at_build_;
   mutable DeviceFlag moved_;  // some particle moved past half the skin since the build
+  DeviceFlag fill_mismatch_;  // the fill pass disagreed with the count pass (never, with exact_math)
   DeviceArray<std::uint64_t> keys_;  // (level, Morton index of the cell) of each particle, sorted
   DeviceArray<int> order_;
   // Dense levels: particles of cell c are [cell_start_[c], cell_end_[c]).

@@ -3,6 +3,7 @@
 // particle leaving through one face re-enters through the other, and
 // distances are taken to the nearest image. Contacts are found and kept
 // across the faces (their springs belong to the pair, not to a position).
+#include "core/exact_math.hpp"
 #include "core/hd.hpp"
 #include "core/vec3.hpp"
 
@@ -15,11 +16,13 @@ struct PeriodicBox {
   WINNOW_HD bool any() const { return periodic[0] || periodic[1] || periodic[2]; }
 
   // d minus the whole periods that bring it nearest to zero. Odd in d
-  // (round() is symmetric), so the image seen from j is exactly -d.
+  // (round() is symmetric), so the image seen from j is exactly -d. The
+  // product is rounded on its own (core/exact_math.hpp): the neighbour
+  // search's count and fill passes, and a GPU and a CPU, get the same image.
   WINNOW_HD Vec3 minimum_image(Vec3 d) const {
-    if (periodic[0]) d.x -= (hi.x - lo.x) * round(d.x / (hi.x - lo.x));
-    if (periodic[1]) d.y -= (hi.y - lo.y) * round(d.y / (hi.y - lo.y));
-    if (periodic[2]) d.z -= (hi.z - lo.z) * round(d.z / (hi.z - lo.z));
+    if (periodic[0]) d.x -= exact_mul(hi.x - lo.x, round(d.x / (hi.x - lo.x)));
+    if (periodic[1]) d.y -= exact_mul(hi.y - lo.y, round(d.y / (hi.y - lo.y)));
+    if (periodic[2]) d.z -= exact_mul(hi.z - lo.z, round(d.z / (hi.z - lo.z)));
     return d;
   }
 

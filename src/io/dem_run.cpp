@@ -108,6 +108,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
     check_initial_overlap(sys, log);
   }
   const std::string checkpoint = (std::filesystem::path(dir) / "checkpoint.wnc").string();
+  const long first_step = sys.step_count();
   FrameWriter frames(dir, sys.time());
   if (sys.step_count() == 0) frames.write(sys);
   Progress progress(end_time, c.output.progress_interval, log);
@@ -121,8 +122,11 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
                                              sys.outlet_totals(), sys.time());
   Diagnostics d;
   std::vector<bool> warned(sys.inserters().size(), false);
+  TransferCounters in_steps;  // host<->device copies made by the steps themselves
   for (long s = sys.step_count() + 1; s <= total; ++s) {
+    const TransferCounters before = transfer_counters();
     sys.step();
+    in_steps = in_steps + (transfer_counters() - before);
     const bool last = s == total;
     if (c.output.interval > 0.0 && sys.time() >= next_frame - 0.5 * dt && !last) {
       frames.write(sys);
@@ -149,9 +153,15 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
   d = sys.diagnostics();
   check_finite(d, sys, c.rayleigh_time);
   progress.finish(sys.time(), sys.step_count(), status(d));
-  const RunSummary r = summarize(sys, frames, progress, d, dir);
+  RunSummary r = summarize(sys, frames, progress, d, dir);
+  r.step_copies = in_steps;
+  const double run_steps = std::max(1.0, double(total - first_step));
   std::fprintf(log, "done: %ld steps in %s, %d frames, %ld neighbour-list builds; checkpoint %s\n", r.steps,
                format_duration(r.wall_seconds).c_str(), r.frames, r.rebuilds, checkpoint.c_str());
+  std::fprintf(log, "device copies in the steps: %.4g bytes up, %.4g bytes down, %.3g copies per step (frames and "
+                    "checkpoints not counted)\n",
+               double(in_steps.to_device_bytes) / run_steps, double(in_steps.to_host_bytes) / run_steps,
+               double(in_steps.crossed_calls()) / run_steps);
   return r;
 }
 

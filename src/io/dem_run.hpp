@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <string>
 
+#include "core/device_memory.hpp"
 #include "dem/diagnostics.hpp"
 #include "io/case_file.hpp"
 
@@ -23,6 +24,7 @@ struct RunSummary {
   long rebuilds = 0;
   Diagnostics final_state;
   std::string output_directory;
+  TransferCounters step_copies;  // host<->device copies made by the steps (not by output)
 };
 
 RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* log);

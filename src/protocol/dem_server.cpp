@@ -90,6 +90,8 @@ class DemServer {
   double next_frame_ = INFINITY, next_checkpoint_ = INFINITY, next_outlet_row_ = INFINITY;
   CellCouplingResult::Host results_;
   double summary_[WINNOW_DEM_SUMMARY_VALUES] = {};
+  TransferCounters step_copies_;  // host<->device copies of the CFD steps served
+  long copied_steps_ = 0;
 };
 
 DemServer::DemServer(const DemCase& c, const ServeOptions& o, std::FILE* log)
@@ -338,6 +340,7 @@ void DemServer::handle_fields(std::int64_t step, std::vector<ReceivedMessage>& m
     std::copy(m.velocity_gradient, m.velocity_gradient + 9 * p.cells, &f.velocity_gradient[p.offset].m[0]);
     std::copy(m.pressure_gradient, m.pressure_gradient + 3 * p.cells, &f.pressure_gradient[p.offset].x);
   }
+  const TransferCounters copies_before = transfer_counters();
   try {
     if (!(dt > 0.0) || !std::isfinite(dt))
       throw std::invalid_argument(fmt::format("the time step {} must be a positive number", dt));
@@ -352,6 +355,8 @@ void DemServer::handle_fields(std::int64_t step, std::vector<ReceivedMessage>& m
   fill_summary(coupling_->substeps(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   last_step_ = step;
   send_results(step);
+  step_copies_ = step_copies_ + (transfer_counters() - copies_before);
+  ++copied_steps_;
 }
 
 void DemServer::send_all_empty(std::uint16_t type, std::int64_t step, const char* what) {
@@ -447,6 +452,12 @@ int DemServer::run() {
   progress_->finish(sys_.time(), sys_.step_count(), fmt::format("CFD step {}", last_step_));
   std::fprintf(log_, "done: %ld DEM steps, %ld CFD steps, %d frames; checkpoint %s\n", sys_.step_count(), last_step_,
                frames_->frames(), checkpoint_.c_str());
+  if (copied_steps_ > 0)
+    std::fprintf(log_, "device copies per CFD step (fields in, sub-steps, results out; output not counted): %.4g "
+                       "bytes up, %.4g bytes down, %.3g copies\n",
+                 double(step_copies_.to_device_bytes) / double(copied_steps_),
+                 double(step_copies_.to_host_bytes) / double(copied_steps_),
+                 double(step_copies_.crossed_calls()) / double(copied_steps_));
   return kServeDone;
 }
 
