@@ -88,6 +88,9 @@ int main(int argc, char** argv) {
   serve_cmd->add_option("-o,--output", serve.output_directory, "Output folder (overrides [output] directory)");
   serve_cmd->add_option("--end-time", serve.end_time, "Simulated end time in s (overrides [simulation] end_time)")
       ->check(CLI::PositiveNumber);
+  serve_cmd->add_option("--progress-end-time", serve.progress_end_time,
+                        "End time the progress line counts towards (the CFD client's), if not the server's")
+      ->check(CLI::PositiveNumber);
   serve_cmd->add_option("--restart", serve.restart_file, "Continue from a checkpoint (OUTPUT/checkpoint.wnc)")
       ->check(CLI::ExistingFile);
   dem->require_subcommand(0, 1);

@@ -18,3 +18,9 @@ winnow_target_defaults(exchange)
 add_executable(cfd_timing cfd_timing.cpp)
 target_link_libraries(cfd_timing PRIVATE winnow_cfd)
 winnow_target_defaults(cfd_timing)
+
+# Numbers another back end must reproduce (scripts/gpu-check, scripts/compare_backends.py).
+add_executable(backend_fingerprint backend_fingerprint.cpp)
+target_include_directories(backend_fingerprint PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(backend_fingerprint PRIVATE winnow_io)
+winnow_target_defaults(backend_fingerprint)

@@ -25,7 +25,8 @@ add_executable(winnow_tests
   test_coupled_run.cpp
   test_fluidization.cpp
   test_device_discipline.cpp
-  test_transfer_budget.cpp)
+  test_transfer_budget.cpp
+  test_progress.cpp)
 target_link_libraries(winnow_tests PRIVATE winnow_io winnow_protocol winnow_run GTest::gtest_main)
 # test_link.cpp runs the server and the example client as separate processes.
 add_dependencies(winnow_tests winnow prescribed_flow)
@@ -37,3 +38,11 @@ gtest_discover_tests(winnow_tests DISCOVERY_TIMEOUT 60)
 add_subdirectory(protocol)
 add_subdirectory(cfd)
 add_subdirectory(openfoam)
+
+# scripts/gpu-check's dry run at small sizes: every step but the GPU ones
+# (the back-end comparison is exercised against a perturbed CPU run).
+add_test(NAME GpuCheck.DryRunQuick
+         COMMAND ${PROJECT_SOURCE_DIR}/scripts/gpu-check ${CMAKE_BINARY_DIR}/gpu_check_dry --dry-run --quick
+                 --cpu-build ${CMAKE_BINARY_DIR} --cuda-build ${CMAKE_BINARY_DIR})
+set_tests_properties(GpuCheck.DryRunQuick PROPERTIES TIMEOUT 300
+                     PASS_REGULAR_EXPRESSION "PASS compare_backends.*finished in [0-9]+ s with 0 failed step")

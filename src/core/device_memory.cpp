@@ -153,6 +153,17 @@ void device_synchronize(const char* where) {
   check(cudaDeviceSynchronize(), where);
 }
 const char* backend_name() { return "cuda"; }
+const char* gpu_sharing_problem() {
+  int dev = 0, mode = cudaComputeModeDefault;
+  if (cudaGetDevice(&dev) != cudaSuccess || cudaDeviceGetAttribute(&mode, cudaDevAttrComputeMode, dev) != cudaSuccess)
+    return "";
+  if (mode == cudaComputeModeExclusiveProcess)
+    return "the GPU is in exclusive-process compute mode, so only one process may use it; unless an MPS daemon "
+           "shares it, the DEM server will be refused the GPU the CFD solver already holds. Set the default mode "
+           "(nvidia-smi -c DEFAULT), start MPS (nvidia-cuda-mps-control -d), or run `winnow dem serve` on its own";
+  if (mode == cudaComputeModeProhibited) return "the GPU's compute mode is 'prohibited': no process may use it";
+  return "";
+}
 bool in_device_arena(const void*) { return false; }
 const char* device_check_mechanism() { return "none"; }
 int backend_parallelism() {
@@ -214,6 +225,7 @@ void device_fill_zero(void* d, std::size_t n) {
 }
 void device_synchronize(const char*) {}
 const char* backend_name() { return kDeviceCheck ? "openmp-device-check" : "openmp"; }
+const char* gpu_sharing_problem() { return ""; }
 int backend_parallelism() { return omp_get_max_threads(); }
 #endif
 

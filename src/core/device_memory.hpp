@@ -25,6 +25,11 @@ void device_synchronize(const char* where);
 const char* backend_name();
 // OpenMP threads on the CPU back end; CUDA multiprocessors on the GPU.
 int backend_parallelism();
+// Empty, or why a second process cannot use this GPU beside a first (its
+// compute mode is exclusive-process or prohibited): `winnow run` puts the
+// CFD solver and the DEM server on the GPU in two processes. Always empty
+// on the CPU back end.
+const char* gpu_sharing_problem();
 
 // What has crossed between host and device memory since the process
 // started, and what was allocated. Differences of two readings give the

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cfd/flow_solver.hpp"
+#include "core/device_memory.hpp"
 #include "io/case_file.hpp"
 #include "io/cfd_case.hpp"
 #include "io/fluid_monitors.hpp"
@@ -143,9 +144,11 @@ CoupledRun::CoupledRun(const std::string& case_path, const CoupledRunOptions& o,
   const std::string binary = o.winnow_binary.empty() ? self_executable() : o.winnow_binary;
   const std::string address_file = (std::filesystem::path(dir_) / "dem_server.address").string();
   std::filesystem::remove(address_file);
+  if (const char* problem = gpu_sharing_problem(); *problem) std::fprintf(log_, "warning: %s\n", problem);
   server_ = std::make_unique<ServerProcess>(
       std::vector<std::string>{binary, "dem", "serve", case_path, "--listen", "tcp://127.0.0.1:0", "--address-file",
-                               address_file, "-o", dir_, "--end-time", fmt::format("{:.17g}", 2.0 * end_time_ + 1.0)},
+                               address_file, "-o", dir_, "--end-time", fmt::format("{:.17g}", 2.0 * end_time_ + 1.0),
+                               "--progress-end-time", fmt::format("{:.17g}", end_time_)},
       (std::filesystem::path(dir_) / "dem_server.log").string());
   const std::string address = server_->wait_for_address(address_file, 120.0);
   solver_ = std::make_unique<cfd::FlowSolver>(cfd_.grid, cfd_.boundaries, cfd_.fluid, cfd_.solver);

@@ -13,6 +13,13 @@ std::string format_duration(double seconds) {
   return fmt::format("{}:{:02}", s / 60, s % 60);
 }
 
+std::string format_step_rate(double rate) {
+  if (!std::isfinite(rate) || rate <= 0.0) return "-- steps/s";
+  if (rate >= 10.0) return fmt::format("{:.0f} steps/s", rate);
+  if (rate >= 1.0) return fmt::format("{:.1f} steps/s", rate);
+  return fmt::format("{:.3g} s/step", 1.0 / rate);
+}
+
 Progress::Progress(double end_time, double interval_seconds, std::FILE* out)
     : end_time_(end_time), interval_(interval_seconds), out_(out), tty_(isatty(fileno(out)) != 0),
       start_(clock::now()), last_(start_) {}
@@ -25,8 +32,8 @@ std::string Progress::line(double sim_time, long steps, const std::string& extra
   const double wall = elapsed();
   const double frac = end_time_ > 0 ? sim_time / end_time_ : 1.0;
   const double eta = frac > 0 ? wall * (1.0 - frac) / frac : NAN;
-  return fmt::format("t = {:.4g} / {:.4g} s ({:5.1f}%) | step {} | {:.0f} steps/s | elapsed {} | ETA {}{}", sim_time,
-                     end_time_, 100.0 * frac, steps, rate_, format_duration(wall), format_duration(eta),
+  return fmt::format("t = {:.4g} / {:.4g} s ({:5.1f}%) | step {} | {} | elapsed {} | ETA {}{}", sim_time,
+                     end_time_, 100.0 * frac, steps, format_step_rate(rate_), format_duration(wall), format_duration(eta),
                      extra.empty() ? "" : " | " + extra);
 }
 

@@ -33,5 +33,8 @@ class Progress {
 
 // "1:02:03" / "2:03"
 std::string format_duration(double seconds);
+// A step rate as a person reads it: "120 steps/s", "2.5 steps/s", or, for
+// steps slower than a second (a million-sphere bed), "3.42 s/step".
+std::string format_step_rate(double steps_per_second);
 
 }  // namespace winnow

@@ -399,7 +399,8 @@ void DemServer::write_output(bool force) {
 
 int DemServer::run() {
   open_listener();
-  progress_ = std::make_unique<Progress>(end_time_, case_.output.progress_interval, log_);
+  progress_ = std::make_unique<Progress>(options_.progress_end_time > 0.0 ? options_.progress_end_time : end_time_,
+                                         case_.output.progress_interval, log_);
   try {
     accept_parts();
     winnow_listener_close(&listener_);

@@ -22,6 +22,10 @@ struct ServeOptions {
   std::string output_directory;  // overrides [output] directory when not empty
   std::string restart_file;      // continue from this checkpoint when not empty
   double end_time = 0.0;         // overrides [simulation] end_time when > 0
+  // The end time the progress line counts towards when > 0: the CFD
+  // client's (winnow run passes its own; the server's end time is then only
+  // a backstop past it). Otherwise the server's end time.
+  double progress_end_time = 0.0;
 };
 
 // Exit statuses of serve_dem_case.
