@@ -13,6 +13,7 @@
 #include <random>
 
 #include "coupling/fluid_coupling.hpp"
+#include "coupling_test_support.hpp"
 #include "dem_test_support.hpp"
 
 using namespace winnow;
@@ -77,17 +78,7 @@ Bed jittered_fcc_bed(int cells_per_side, double spacing, unsigned seed) {
 
 // n^3 cubic cells tiling [0, side)^3 (handed over as a plain list: the
 // coupling does not know it is Cartesian).
-FluidMesh tiling_mesh(int n, double side) {
-  FluidMesh m;
-  const double h = side / n;
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        m.centres.push_back({(i + 0.5) * h, (j + 0.5) * h, (k + 0.5) * h});
-        m.volumes.push_back(h * h * h);
-      }
-  return m;
-}
+FluidMesh tiling_mesh(int n, double side) { return uniform_box_mesh(n, n, n, side / n); }
 
 struct Gas {
   double density, viscosity, superficial_velocity;

@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "coupling/fluid_coupling.hpp"
 #include "dem/time_step.hpp"
+#include "coupling_test_support.hpp"
 #include "dem_test_support.hpp"
 
 using namespace winnow;
@@ -16,16 +18,7 @@ using namespace winnow::test;
 namespace {
 
 // n^3 cubic cells of side h from the origin: centres and volumes.
-FluidMesh cube_mesh(int n, double h) {
-  FluidMesh m;
-  for (int k = 0; k < n; ++k)
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i) {
-        m.centres.push_back({(i + 0.5) * h, (j + 0.5) * h, (k + 0.5) * h});
-        m.volumes.push_back(h * h * h);
-      }
-  return m;
-}
+FluidMesh cube_mesh(int n, double h) { return uniform_box_mesh(n, n, n, h); }
 
 FluidState still_fluid(std::size_t cells, double density, double viscosity, Vec3 gravity) {
   FluidState s;
@@ -207,4 +200,41 @@ TEST(FluidCoupling, CellFieldsConserveSolidVolumeAndMomentum) {
   EXPECT_LT(std::fabs(double(cell_solid / solid - 1.0L)), 1e-12);
   ASSERT_GT(drag.z, 0.0);  // the gas pushes the bed up
   EXPECT_LT(norm(reaction + drag), 1e-12 * norm(drag));
+}
+
+// The host cells that seed the next host-cell search follow their particles
+// when the DEM re-sorts and compacts them (here: removing every third
+// sphere, which renumbers the rest): each remaining sphere keeps its own
+// host, not the host of whichever sphere now holds its old index.
+TEST(FluidCoupling, HostCellsFollowTheParticlesThroughARebuild) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 2500.0, 0.5, 0.3));
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> at(0.002, 0.038);
+  for (int k = 0; k < 300; ++k) s.add_sphere({at(rng), at(rng), at(rng)}, {}, 1e-4);
+  s.settings.time_step = 1e-5;
+  DemSystem dem = s.make();
+  FluidCoupling coupling(dem, CouplingSettings{});
+  const FluidMesh mesh = cube_mesh(4, 0.01);
+  coupling.set_mesh(mesh, 1e-5);
+  coupling.set_fluid(still_fluid(mesh.size(), 1.2, 1.8e-5, {0, 0, 0}));
+  coupling.advance();
+  const FluidCoupling::ParticleReport before = coupling.particle_report();
+  const std::vector<std::int64_t> order_before = dem.particles().id.to_host();
+  std::vector<std::int64_t> doomed;
+  for (std::int64_t id = 0; id < 300; id += 3) doomed.push_back(id);
+  dem.remove_particles(doomed);
+  ASSERT_EQ(dem.particles().size(), 200u);
+  ASSERT_NE(dem.particles().id.to_host(), std::vector<std::int64_t>(order_before.begin(), order_before.begin() + 200))
+      << "the removal must renumber the spheres for this test to mean anything";
+  const FluidCoupling::ParticleReport after = coupling.particle_report();
+  ASSERT_EQ(after.id.size(), 200u);
+  std::map<std::int64_t, int> host_before;
+  for (std::size_t k = 0; k < before.id.size(); ++k) host_before[before.id[k]] = before.host_cell[k];
+  int distinct = 0;
+  for (std::size_t k = 0; k < after.id.size(); ++k) {
+    EXPECT_EQ(after.host_cell[k], host_before.at(after.id[k])) << "sphere " << after.id[k];
+    distinct += after.host_cell[k] != after.host_cell[0];
+  }
+  EXPECT_GT(distinct, 100);  // the spheres are spread over the 64 cells
 }

@@ -12,6 +12,7 @@
 
 #include "coupling/fluid_coupling.hpp"
 #include "dem/time_step.hpp"
+#include "coupling_test_support.hpp"
 #include "dem_test_support.hpp"
 #include "io/checkpoint.hpp"
 #include "io/frame_writer.hpp"
@@ -143,17 +144,6 @@ TEST(TransferBudget, OutletCopiesOnlyWhatItTakes) {
 
 namespace {
 
-FluidMesh box_mesh(int nx, int ny, int nz, double h) {
-  FluidMesh m;
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        m.centres.push_back({(i + 0.5) * h, (j + 0.5) * h, (k + 0.5) * h});
-        m.volumes.push_back(h * h * h);
-      }
-  return m;
-}
-
 FluidState rising_gas(std::size_t cells) {
   FluidState f;
   f.velocity.assign(cells, Vec3{0, 0, 0.5});
@@ -183,7 +173,7 @@ TEST(TransferBudget, CoupledStepMovesOnlyTheCellArrays) {
     DemSystem dem = s.make();
     CouplingSettings cs;
     FluidCoupling coupling(dem, cs);
-    coupling.set_mesh(box_mesh(nx, ny, nz, h), 10 * dem.time_step());
+    coupling.set_mesh(uniform_box_mesh(nx, ny, nz, h), 10 * dem.time_step());
     ASSERT_EQ(coupling.substeps(), 10);
     coupling.set_fluid(rising_gas(cells));
     coupling.advance();  // the first step may rebuild as the gas lifts the bed

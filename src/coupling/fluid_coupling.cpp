@@ -43,9 +43,15 @@ FluidCoupling::FluidCoupling(DemSystem& dem, const CouplingSettings& settings)
     : dem_(dem), settings_(settings), particle_dt_(dem.time_step()), void_fraction_method_(settings.void_fraction),
       cells_(settings.cells) {
   dem_.set_force_hook([this] { evaluate_particle_forces(); });
+  // The host cells seed the next search: they follow their particles
+  // through re-sorts, removals and insertions (new ones start unseeded).
+  dem_.particles().attach(&forces_.host_cell);
 }
 
-FluidCoupling::~FluidCoupling() { dem_.set_force_hook({}); }
+FluidCoupling::~FluidCoupling() {
+  dem_.set_force_hook({});
+  dem_.particles().detach(&forces_.host_cell);
+}
 
 void FluidCoupling::set_mesh(const FluidMesh& mesh, double fluid_time_step) {
   check_fluid_mesh(mesh);
@@ -182,8 +188,7 @@ void FluidCoupling::evaluate_particle_forces() {
   in.fluid = FluidFieldView{centre_.data(), velocity_.data(), velocity_gradient_.data(), pressure_gradient_.data(),
                             state_.density, state_.viscosity};
   in.drag = settings_.drag;
-  // The last hosts seed the search; after a re-sort of the particles they
-  // are some other particle's, which is still a valid (if poorer) guess.
+  // The last hosts seed the search (-1 for a particle inserted since).
   if (forces_.host_cell.size() == dem_.particles().size()) in.previous_host = forces_.host_cell.data();
   timed(timing_, timings_.fluid_force, [&] { compute_fluid_forces(dem_.particles(), in, forces_); });
   ++timings_.force_evaluations;

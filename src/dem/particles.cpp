@@ -1,5 +1,6 @@
 #include "dem/particles.hpp"
 
+#include <algorithm>
 
 #include "core/permute.hpp"
 
@@ -89,6 +90,16 @@ void Particles::append(const HostParticles& h) {
   mass.append(h.mass);
   material.append(h.material);
   id.append(h.id);
+  for (DeviceArray<int>* a : attached_.list)
+    if (!a->empty()) a->append(std::vector<int>(h.size(), -1));
+}
+
+void Particles::attach(DeviceArray<int>* a) {
+  if (std::find(attached_.list.begin(), attached_.list.end(), a) == attached_.list.end()) attached_.list.push_back(a);
+}
+
+void Particles::detach(DeviceArray<int>* a) {
+  attached_.list.erase(std::remove(attached_.list.begin(), attached_.list.end(), a), attached_.list.end());
 }
 
 void Particles::truncate(std::size_t n) {
@@ -97,6 +108,8 @@ void Particles::truncate(std::size_t n) {
   mass.resize(n);
   material.resize(n);
   id.resize(n);
+  for (DeviceArray<int>* a : attached_.list)
+    if (!a->empty()) a->resize(n);
 }
 
 void Particles::permute(const DeviceArray<int>& order) {
@@ -108,6 +121,9 @@ void Particles::permute(const DeviceArray<int>& order) {
   permute_in_place(mass, o, s);
   permute_in_place(material, o);
   permute_in_place(id, o);
+  const std::size_t n = pos.size();
+  for (DeviceArray<int>* a : attached_.list)
+    if (a->size() == n) permute_in_place(*a, o);
 }
 
 }  // namespace winnow

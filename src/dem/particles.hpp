@@ -40,6 +40,16 @@ struct HostParticles {
   std::vector<std::size_t> index_by_id() const;
 };
 
+// Per-particle int arrays owned elsewhere (a coupling's host cells) that
+// must follow the particles through every re-sort, removal and insertion.
+// A copy of a Particles does not carry them (its owner did not attach to it).
+struct AttachedArrays {
+  std::vector<DeviceArray<int>*> list;
+  AttachedArrays() = default;
+  AttachedArrays(const AttachedArrays&) {}
+  AttachedArrays& operator=(const AttachedArrays&) { return *this; }
+};
+
 class Particles {
  public:
   void upload(const HostParticles& h);
@@ -53,11 +63,19 @@ class Particles {
   void truncate(std::size_t n);
   // Adds particles at the end.
   void append(const HostParticles& h);
+  // Keeps `a` (same length as the particles, or empty) in step with the
+  // particles: permuted, truncated and extended (with -1) as they are.
+  // The caller detaches it before it goes away.
+  void attach(DeviceArray<int>* a);
+  void detach(DeviceArray<int>* a);
 
   DeviceArray<Vec3> pos, vel, omega, force, torque, ext_force, ext_torque;
   DeviceArray<double> radius, mass;
   DeviceArray<int> material;
   DeviceArray<std::int64_t> id;
+
+ private:
+  AttachedArrays attached_;
 };
 
 }  // namespace winnow
