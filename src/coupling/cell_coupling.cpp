@@ -140,7 +140,9 @@ void CellCoupling::accumulate(CellCouplingMode mode, const Particles& p, const P
     if (mode == CellCouplingMode::sampling_sphere) {
       accumulate_sampling_sphere(forces);
     } else {
-      share_normalisation(box);
+      // The fluid force has just found each particle's host cell: it seeds
+      // the search for the nearest centre here (same answer, ties aside).
+      share_normalisation(box, forces.host_cell.size() == n ? forces.host_cell.data() : nullptr);
       accumulate_particle_shares(forces);
     }
     device_synchronize("cell coupling");
@@ -229,7 +231,7 @@ ShareImages CellCoupling::share_images(const PeriodicBox& box) const {
 // Pass 1, one sorted slot per thread: the particle's support h² (from its
 // nearest cell), Σ_c W over its pairs and how many pairs it has (one, its
 // nearest cell, for a particle whose support holds no centre).
-void CellCoupling::share_normalisation(const PeriodicBox& box) {
+void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed) {
   const std::size_t n = bins_.size();
   support2_.resize(n);
   norm_.resize(n);
@@ -237,6 +239,8 @@ void CellCoupling::share_normalisation(const PeriodicBox& box) {
   pair_count_.resize(n);
   const ParticleBinsView view = bins_.view();
   const CellLocatorView tree = locator_.view();
+  const Vec3* centres = centre_.data();
+  const int cells = int(centre_.size());
   const double* length = length_.data();
   const double ratio = settings_.support_ratio;
   const ShareImages im = share_images(box);
@@ -246,7 +250,9 @@ void CellCoupling::share_normalisation(const PeriodicBox& box) {
   int* count_of = pair_count_.data();
   parallel_for(n, [=] WINNOW_HD(std::size_t k) {
     const Vec3 x = view.pos[k];  // wrapped, exactly as the bins hand it out
-    const int host = nearest_cell(tree, x).cell;
+    const int s = seed ? seed[view.index[k]] : -1;
+    const int guess = s >= 0 && s < cells ? s : -1;
+    const int host = nearest_cell(tree, x, guess, guess >= 0 ? centres[guess] : Vec3{}).cell;
     const double h = ratio * length[host];
     const double h2 = h * h;
     double z = 0.0;

@@ -151,7 +151,9 @@ class CellCoupling {
   // Building blocks of accumulate(); public only because CUDA's extended
   // lambdas may not live in private member functions.
   void accumulate_sampling_sphere(const ParticleFluidForces& forces);
-  void share_normalisation(const PeriodicBox& box);
+  // `seed`: each particle's host cell from its fluid force (input order,
+  // -1 for none), where the nearest-centre search starts; null: none.
+  void share_normalisation(const PeriodicBox& box, const int* seed);
   void list_share_pairs(const PeriodicBox& box);
   void accumulate_particle_shares(const ParticleFluidForces& forces);
   void finish_average(CellCouplingResult& out) const;
