@@ -1,5 +1,5 @@
 // Drag laws (src/coupling/drag_law.hpp) against hand-computed values, the
-// analytic limits, and the fluid-particle facts of ../shared/verification.md.
+// analytic limits, and the fluid-particle facts of docs/verification-references.md.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -7,6 +7,8 @@
 // column (their 129 x 129 multigrid solution). Max deviation < 0.03 U on 48^2.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstdio>
 
 #include "cfd_test_support.hpp"
@@ -111,10 +113,19 @@ TEST(CfdCavity, Re100MatchesGhia) {
 // Ghia's tabulated extremes near those points are -0.2109, -0.2453, 0.1753:
 // their 129^2 solution is itself several thousandths off the converged one,
 // so the deviation from Ghia levels off at 0.005-0.009 instead of falling.
-TEST(CfdCavity, DISABLED_Re100Resolution) {
-  for (int n : {32, 64, 96}) {
-    const CavityResult r = run_cavity(n, true);
+// Asserted: the extremes converge at second order. Their change from 64^2
+// to 96^2 is below a third of that from 32^2 to 64^2 (second order gives
+// (1/32^2 - 1/64^2) / (1/64^2 - 1/96^2) = 5.4 times less; the figures above: 6.2-8.7).
+TEST(CfdCavity, Re100Resolution) {
+  CavityResult r[3];
+  const int sizes[3] = {32, 64, 96};
+  for (int k = 0; k < 3; ++k) {
+    const int n = sizes[k];
+    r[k] = run_cavity(n, true);
     std::printf("cavity %d^2: max |u - Ghia| %.4f, max |v - Ghia| %.4f, u_min %.4f, v_min %.4f, v_max %.4f (%d steps)\n",
-                n, r.u_dev, r.v_dev, r.u_min, r.v_min, r.v_max, r.steps);
+                n, r[k].u_dev, r[k].v_dev, r[k].u_min, r[k].v_min, r[k].v_max, r[k].steps);
   }
+  EXPECT_LT(3.0 * std::fabs(r[2].u_min - r[1].u_min), std::fabs(r[1].u_min - r[0].u_min));
+  EXPECT_LT(3.0 * std::fabs(r[2].v_min - r[1].v_min), std::fabs(r[1].v_min - r[0].v_min));
+  EXPECT_LT(3.0 * std::fabs(r[2].v_max - r[1].v_max), std::fabs(r[1].v_max - r[0].v_max));
 }

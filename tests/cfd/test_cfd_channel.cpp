@@ -10,6 +10,8 @@
 // the inlet (a jet of 4 U at the same flow rate) recovers the same profile.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstdio>
 
 #include "cfd_test_support.hpp"
@@ -89,11 +91,22 @@ TEST(CfdChannel, SlotJetRecoversTheDevelopedProfile) {
   EXPECT_LT(c.gradient, 0.01);
 }
 
-// Second order in the grid (the long version).
-TEST(CfdChannel, DISABLED_Convergence) {
+// Second order in the grid: profile and dp/dx errors fall by about 4 per
+// halving (observed order at least 1.8: the scheme's 2 less a margin; the
+// docs' figures give 1.93-1.99), slot and uniform inlet alike.
+TEST(CfdChannel, Convergence) {
+  Channel pc{}, pj{};
   for (int ny : {8, 16, 32}) {
     const Channel c = channel(ny, {}), j = channel(ny, slot());
     std::printf("ny = %2d: uniform inlet profile %.3e, dp/dx %.3e; slot profile %.3e, dp/dx %.3e\n", ny, c.profile,
                 c.gradient, j.profile, j.gradient);
+    if (ny > 8) {
+      EXPECT_GT(std::log2(pc.profile / c.profile), 1.8) << "uniform inlet, ny = " << ny;
+      EXPECT_GT(std::log2(pc.gradient / c.gradient), 1.8) << "uniform inlet, ny = " << ny;
+      EXPECT_GT(std::log2(pj.profile / j.profile), 1.8) << "slot, ny = " << ny;
+      EXPECT_GT(std::log2(pj.gradient / j.gradient), 1.8) << "slot, ny = " << ny;
+    }
+    pc = c;
+    pj = j;
   }
 }

@@ -8,6 +8,8 @@
 // centre), so every operator's non-uniform spacing is exercised.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstdio>
 
 #include "cfd_test_support.hpp"
@@ -64,10 +66,20 @@ TEST(CfdPoiseuille, StretchedGridWithinOnePercent) {
   EXPECT_LT(err, 0.01);
 }
 
-TEST(CfdPoiseuille, DISABLED_Convergence) {
+// Second order on both grids: each halving of the cells divides the error
+// by about 4 (observed order at least 1.8, the scheme's 2 less a margin for
+// the coarsest, pre-asymptotic pair).
+TEST(CfdPoiseuille, Convergence) {
+  double prev_u = 0.0, prev_s = 0.0;
   for (int n : {8, 16, 32, 64}) {
     const double eu = poiseuille_error(stretched_faces(0.0, kH, n, 0.0));
     const double es = poiseuille_error(stretched_faces(0.0, kH, n, 2.5));
     std::printf("n = %3d: uniform %.3e, stretched %.3e\n", n, eu, es);
+    if (n > 8) {
+      EXPECT_GT(std::log2(prev_u / eu), 1.8) << "uniform, n = " << n;
+      EXPECT_GT(std::log2(prev_s / es), 1.8) << "stretched, n = " << n;
+    }
+    prev_u = eu;
+    prev_s = es;
   }
 }

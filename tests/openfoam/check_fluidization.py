@@ -10,7 +10,7 @@ dP = a U + b U^2 (Ergun's form), the velocity where dP reaches the buoyant
 weight per area W/A is the bed's minimum fluidization velocity. Checks:
   * dP(0.20) < W/A: the bed is still packed there;
   * U_mf within 15 % of Wen & Yu (1966), Re_mf = sqrt(33.7^2 + 0.0408 Ar) - 33.7
-    (../shared/verification.md): 0.338 m/s here (the built-in solver's test
+    (docs/verification-references.md): 0.338 m/s here (the built-in solver's test
     has the same bound).
 Exit status 0 when both hold; the figures are printed either way.
 """
