@@ -53,7 +53,8 @@ add_library(winnow_io STATIC
   io/checkpoint.cpp
   io/atomic_file.cpp
   io/outlet_log.cpp
-  io/stl_reader.cpp)
+  io/stl_reader.cpp
+  io/timing_report.cpp)
 target_include_directories(winnow_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_io PUBLIC winnow_dem tomlplusplus::tomlplusplus fmt::fmt)
 winnow_target_defaults(winnow_io)
@@ -73,7 +74,8 @@ add_library(winnow_run STATIC
   io/cfd_case.cpp
   io/coupled_run.cpp
   io/fluid_monitors.cpp
-  io/server_process.cpp)
+  io/server_process.cpp
+  io/coupled_timing.cpp)
 target_include_directories(winnow_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_run PUBLIC winnow_io winnow_cfd winnow_client_static fmt::fmt tomlplusplus::tomlplusplus)
 target_compile_definitions(winnow_run PRIVATE WINNOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

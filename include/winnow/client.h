@@ -150,6 +150,18 @@ WINNOW_API int winnow_server_ended(const winnow_client* client);
  * did not grant WINNOW_CAP_DEM_SUMMARY or no exchange has happened yet. */
 WINNOW_API int winnow_dem_summary(const winnow_client* client, double* summary);
 
+/* Where the last winnow_exchange spent its wall time, seconds, into
+ * seconds[WINNOW_EXCHANGE_TIMINGS] (WINNOW_TIMING_* indices). The parts are
+ * consecutive intervals, so they add up to the call. WINNOW_ERR_ARGUMENT
+ * before the first exchange. */
+#define WINNOW_EXCHANGE_TIMINGS 5
+#define WINNOW_TIMING_ENCODE 0  /* checking the arguments and building FIELDS */
+#define WINNOW_TIMING_SEND 1    /* writing FIELDS to the socket */
+#define WINNOW_TIMING_WAIT 2    /* from the last byte sent to the first byte of RESULTS: the server's work */
+#define WINNOW_TIMING_RECEIVE 3 /* reading RESULTS off the socket */
+#define WINNOW_TIMING_DECODE 4  /* checking RESULTS and copying them out */
+WINNOW_API int winnow_exchange_timings(const winnow_client* client, double* seconds);
+
 /* Asks the server to write its output for the state after `step`. */
 WINNOW_API int winnow_request_output(winnow_client* client, int64_t step);
 

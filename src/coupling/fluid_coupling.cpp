@@ -1,31 +1,14 @@
 #include "coupling/fluid_coupling.hpp"
 
 #include "core/device_memory.hpp"
+#include "core/stage_timer.hpp"
 
 #include <fmt/format.h>
-#include <chrono>
 #include <cmath>
 #include <string>
 #include <stdexcept>
 
 namespace winnow {
-
-namespace {
-
-// Adds the seconds `f` takes to `total` when `on` (device work included).
-template <class F>
-void timed(bool on, double& total, F&& f) {
-  if (!on) {
-    f();
-    return;
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  f();
-  device_synchronize("coupling timing");
-  total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-}  // namespace
 
 const char* drag_void_fraction_name(DragVoidFraction v) {
   return v == DragVoidFraction::cell ? "cell" : "particle";

@@ -51,6 +51,7 @@ struct CouplingTimings {
   double fluid_force = 0.0;             // host cell, Eq. 9, drag law, Eqs. 5-6
   double cells = 0.0;                   // cell void fraction and sources
   long force_evaluations = 0, cell_passes = 0;
+  double total() const { return particle_void_fraction + fluid_force + cells; }
 };
 
 class FluidCoupling {

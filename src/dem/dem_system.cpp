@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "core/stage_timer.hpp"
 #include "dem/integrator.hpp"
 #include "dem/outlet_removal.hpp"
 #include "dem/particle_gather.hpp"
@@ -63,22 +64,27 @@ double DemSystem::largest_radius(const HostParticles& particles) const {
 
 void DemSystem::compute_forces(double dt_history, double half_kick) {
   const ForceContext c = context(dt_history, half_kick);
-  compute_pair_forces(particles_, list_, c);
-  sum_particle_forces(particles_, list_, c);
+  timed(timing_, timings_.pair_forces, [&] { compute_pair_forces(particles_, list_, c); });
+  timed(timing_, timings_.wall_forces_and_sum, [&] { sum_particle_forces(particles_, list_, c); });
 }
 
 void DemSystem::step() {
   const double dt = settings_.time_step;
-  if (!inserters_.empty()) insert_due_particles();
-  kick_and_drift(particles_, dt, settings_.periodic);
-  // Walls take their positions at t + dt with the particles.
-  if (walls_move_ || meshes_.any_moving()) place_walls(time_ + dt);
-  if (!settings_.outlets.empty()) remove_outlet_particles();
-  if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
-  if (force_hook_) force_hook_();
+  if (!inserters_.empty()) timed(timing_, timings_.insertion, [&] { insert_due_particles(); });
+  timed(timing_, timings_.integration, [&] {
+    kick_and_drift(particles_, dt, settings_.periodic);
+    // Walls take their positions at t + dt with the particles.
+    if (walls_move_ || meshes_.any_moving()) place_walls(time_ + dt);
+  });
+  if (!settings_.outlets.empty()) timed(timing_, timings_.outlets, [&] { remove_outlet_particles(); });
+  timed(timing_, timings_.neighbour_list, [&] {
+    if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
+  });
+  if (force_hook_) timed(timing_, timings_.fluid_forces, force_hook_);
   compute_forces(dt, 0.5 * dt);  // ends with the second half kick
   time_ += dt;
   ++steps_;
+  timings_.steps += timing_;
 }
 
 void DemSystem::recompute_forces() {

@@ -30,6 +30,25 @@ struct DemSettings {
   int neighbor_levels = 0;  // neighbour-search grid levels at most; 0: from the sizes, 1: one level (bins of the largest size)
 };
 
+// Wall-clock seconds of the parts of the DEM step, when timing is on
+// (stage_timer.hpp): the paper's breakdown (He et al. 2020, Fig. 7) as the
+// kernels are fused here. The wall contacts are summed in the same
+// per-particle kernel as the pair forces' reverse slots, gravity and the
+// second half kick, so they are timed together.
+struct DemTimings {
+  double insertion = 0.0;       // feeds, their neighbour-list rebuilds included
+  double outlets = 0.0;         // outlet flags and removals, their rebuilds included
+  double integration = 0.0;     // first half kick and drift, moving walls placed
+  double neighbour_list = 0.0;  // displacement check and rebuilds (sort, bins, pair search, history carry)
+  double fluid_forces = 0.0;    // the force hook (a coupling's fluid forces), timed here as a whole
+  double pair_forces = 0.0;     // particle-particle contacts over the list
+  double wall_forces_and_sum = 0.0;  // reverse slots, walls and meshes, gravity, second half kick
+  long steps = 0;
+  double total() const {
+    return insertion + outlets + integration + neighbour_list + fluid_forces + pair_forces + wall_forces_and_sum;
+  }
+};
+
 class DemSystem {
  public:
   DemSystem(const HostParticles& particles, std::vector<Wall> walls, std::vector<Material> materials,
@@ -68,6 +87,9 @@ class DemSystem {
   const OutletTotals& outlet_totals() const { return outlet_totals_; }
   const std::vector<Inserter>& inserters() const { return inserters_; }
   Diagnostics diagnostics();
+  // Times the parts of every step from now on (DemTimings), or stops.
+  void enable_timing(bool on) { timing_ = on; }
+  const DemTimings& timings() const { return timings_; }
   // The whole evolving state (checkpoints), and continuing from such a
   // state: the run then proceeds bit for bit as the one that saved it.
   // restore() throws std::invalid_argument if the state does not fit this
@@ -110,6 +132,8 @@ class DemSystem {
   double time_ = 0.0;
   long steps_ = 0;
   std::function<void()> force_hook_;
+  bool timing_ = false;
+  DemTimings timings_;
 };
 
 }  // namespace winnow

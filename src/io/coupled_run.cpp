@@ -9,18 +9,22 @@
 #include <csignal>
 #include <filesystem>
 #include <fmt/format.h>
+#include <map>
 #include <memory>
 #include <stdexcept>
 #include <vector>
 
 #include "cfd/flow_solver.hpp"
 #include "core/device_memory.hpp"
+#include "core/stage_timer.hpp"
 #include "io/case_file.hpp"
 #include "io/cfd_case.hpp"
 #include "io/fluid_monitors.hpp"
 #include "io/frame_writer.hpp"
 #include "io/progress.hpp"
 #include "io/server_process.hpp"
+#include "io/coupled_timing.hpp"
+#include "io/timing_report.hpp"
 #include "io/vtk_writer.hpp"
 #include "winnow/client.h"
 
@@ -103,6 +107,20 @@ class FluidFrames {
   int frames_ = 0;
 };
 
+// Where one CFD step of `winnow run` went (cfd_timing.csv).
+struct ClientStepTimes {
+  double prepare = 0.0;                               // the solver's fields into the arrays FIELDS carries
+  double exchange[WINNOW_EXCHANGE_TIMINGS] = {};      // winnow_exchange_timings
+  double apply = 0.0;                                 // the results into the solver
+  double cfd = 0.0;                                   // the fluid solve
+  double output = 0.0;                                // monitors and fluid frames
+  double call = 0.0;                                  // the instant winnow_exchange was called
+};
+
+const std::vector<std::string> kClientTimingParts = {
+    "exchange.prepare", "exchange.encode", "exchange.send", "exchange.wait", "exchange.receive",
+    "exchange.decode",  "exchange.apply",  "cfd.solve",     "output"};
+
 // What one coupled run holds: the two sides, the link, the output.
 class CoupledRun {
  public:
@@ -115,6 +133,8 @@ class CoupledRun {
   void exchange(long step);
   void write_output(long step, bool force);
   std::string status() const;
+  void record_step(long step);
+  void write_timing_reports() const;
 
   DemCase dem_;
   CfdCase cfd_;
@@ -129,7 +149,10 @@ class CoupledRun {
   std::unique_ptr<FluidFrames> frames_;
   std::unique_ptr<MonitorLog> monitors_;
   double next_frame_ = INFINITY, end_time_ = 0.0;
-  double cfd_seconds_ = 0.0, dem_seconds_ = 0.0, link_seconds_ = 0.0;
+  double cfd_seconds_ = 0.0, dem_seconds_ = 0.0, transfer_seconds_ = 0.0, server_other_seconds_ = 0.0;
+  std::unique_ptr<TimingReport> timing_;  // cfd_timing.csv
+  ClientStepTimes times_;
+  double step_start_ = 0.0;
   double summary_[WINNOW_DEM_SUMMARY_VALUES] = {};
   cfd::StepStats last_{};
   int dem_link_substeps_ = 0;
@@ -185,19 +208,55 @@ void CoupledRun::connect(const std::string& address) {
 // step; their void fraction and momentum exchange come back for the fluid's
 // step (He et al. 2020, Fig. 2).
 void CoupledRun::exchange(long step) {
-  const auto t0 = std::chrono::steady_clock::now();
+  double t = monotonic_seconds();
   const std::vector<Vec3> u = solver_->cell_velocity();
   const std::vector<double> uf = flat(u), gu = flat(solver_->velocity_gradient()), gp = flat(solver_->pressure_gradient());
+  times_.call = monotonic_seconds();
+  times_.prepare = times_.call - t;
   if (winnow_exchange(link_, step, cfd_.fluid.density, cfd_.fluid.viscosity, cfd_.solver.time_step, uf.data(),
                       gu.data(), gp.data(), eps_.data(), source_.data(), beta_.data(), vp_.data()) != WINNOW_OK)
     throw std::runtime_error(fmt::format("CFD step {}: {}", step, winnow_last_error(link_)));
   if (winnow_dem_summary(link_, summary_) != WINNOW_OK)
     throw std::runtime_error("the DEM server sent no summary (it must grant DEM_SUMMARY)");
-  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  dem_seconds_ += summary_[WINNOW_SUMMARY_DEM_SECONDS];
-  link_seconds_ += std::max(0.0, waited - summary_[WINNOW_SUMMARY_DEM_SECONDS]);
+  winnow_exchange_timings(link_, times_.exchange);
+  t = monotonic_seconds();
   solver_->set_void_fraction(eps_);
   solver_->set_particle_momentum(vectors(source_), beta_, u);
+  times_.apply = monotonic_seconds() - t;
+  // The server's step is inside the wait; the rest of the wait is its
+  // reading, decoding and encoding (dem_timing.csv has the detail).
+  const double* e = times_.exchange;
+  dem_seconds_ += summary_[WINNOW_SUMMARY_DEM_SECONDS];
+  server_other_seconds_ += std::max(0.0, e[WINNOW_TIMING_WAIT] - summary_[WINNOW_SUMMARY_DEM_SECONDS]);
+  transfer_seconds_ += times_.prepare + times_.apply + e[WINNOW_TIMING_ENCODE] + e[WINNOW_TIMING_SEND] +
+                       e[WINNOW_TIMING_RECEIVE] + e[WINNOW_TIMING_DECODE];
+}
+
+void CoupledRun::record_step(long step) {
+  const double* e = times_.exchange;
+  timing_->row(step, monotonic_seconds() - step_start_,
+               {times_.prepare, e[WINNOW_TIMING_ENCODE], e[WINNOW_TIMING_SEND], e[WINNOW_TIMING_WAIT],
+                e[WINNOW_TIMING_RECEIVE], e[WINNOW_TIMING_DECODE], times_.apply, times_.cfd, times_.output},
+               {times_.call + e[WINNOW_TIMING_ENCODE], times_.call + e[WINNOW_TIMING_ENCODE] + e[WINNOW_TIMING_SEND]});
+  times_ = ClientStepTimes{};
+  step_start_ = monotonic_seconds();
+}
+
+// This side's report, then the whole step's from both sides' (the server
+// has ended, so its report is complete).
+void CoupledRun::write_timing_reports() const {
+  const std::filesystem::path d(dir_);
+  const std::map<std::string, double> facts = {{"particles", summary_[WINNOW_SUMMARY_PARTICLES]},
+                                                {"cells", double(n_)},
+                                                {"dem_substeps", double(dem_link_substeps_)}};
+  timing_->write_summary((d / "cfd_timing.json").string(), facts);
+  try {
+    merge_coupled_timing((d / "cfd_timing.csv").string(), (d / "dem_timing.csv").string(),
+                         (d / "timing.csv").string(), (d / "timing.json").string(), facts);
+    std::fprintf(log_, "timing report: %s (per CFD step: timing.csv)\n", (d / "timing.json").c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(log_, "winnow run: no combined timing report: %s\n", e.what());
+  }
 }
 
 void CoupledRun::write_output(long step, bool force) {
@@ -212,14 +271,17 @@ void CoupledRun::write_output(long step, bool force) {
 }
 
 // Shares of the wall time: the CFD solve, the DEM server's step (DEM and
-// coupling maths), and the rest of each exchange (transfer and waiting).
+// coupling maths), the transfer (this side's copies, encoding and socket
+// time) and the server's own I/O (its reading, decoding and encoding,
+// inside this side's wait for the results).
 std::string CoupledRun::status() const {
-  const double total = cfd_seconds_ + dem_seconds_ + link_seconds_;
+  const double total = cfd_seconds_ + dem_seconds_ + transfer_seconds_ + server_other_seconds_;
   const auto pct = [&](double s) { return total > 0 ? 100.0 * s / total : 0.0; };
-  return fmt::format("{:.0f} particles | {} DEM sub-steps/step | CFD {:.0f}% DEM {:.0f}% transfer {:.0f}% | "
-                     "pressure {} it, res {:.1e}",
+  return fmt::format("{:.0f} particles | {} DEM sub-steps/step | CFD {:.0f}% DEM {:.0f}% transfer {:.0f}% server "
+                     "I/O {:.0f}% | pressure {} it, res {:.1e}",
                      summary_[WINNOW_SUMMARY_PARTICLES], dem_link_substeps_, pct(cfd_seconds_), pct(dem_seconds_),
-                     pct(link_seconds_), last_.pressure_iterations, last_.pressure_residual);
+                     pct(transfer_seconds_), pct(server_other_seconds_), last_.pressure_iterations,
+                     last_.pressure_residual);
 }
 
 CoupledRunSummary CoupledRun::run() {
@@ -231,16 +293,23 @@ CoupledRunSummary CoupledRun::run() {
   Progress progress(end_time_, cfd_.progress_interval, log_);
   next_frame_ = next_multiple(cfd_.output_interval, 0.0, dt);
   frames_->write(0.0, *solver_);
+  timing_ = std::make_unique<TimingReport>((std::filesystem::path(dir_) / "cfd_timing.csv").string(),
+                                           kClientTimingParts, std::vector<std::string>{"send_start", "send_end"});
+  step_start_ = monotonic_seconds();
   CoupledRunSummary r;
   for (long k = 1; k <= steps && !g_stop; ++k) {
     exchange(k);
-    const auto t0 = std::chrono::steady_clock::now();
+    double t = monotonic_seconds();
     last_ = solver_->step();
+    times_.cfd = monotonic_seconds() - t;
     r.max_mass_imbalance = std::max(r.max_mass_imbalance, last_.mass_imbalance);
-    cfd_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    cfd_seconds_ += times_.cfd;
     r.cfd_steps = k;
+    t = monotonic_seconds();
     write_output(k, k == steps);
+    times_.output = monotonic_seconds() - t;
     if (progress.due()) progress.update(solver_->time(), k, status());
+    record_step(k);
   }
   r.interrupted = g_stop != 0;
   if (r.interrupted) {
@@ -254,6 +323,7 @@ CoupledRunSummary CoupledRun::run() {
   progress.finish(solver_->time(), r.cfd_steps, status());
   r.sim_time = solver_->time();
   r.wall_seconds = progress.elapsed();
+  write_timing_reports();
   if (rc != WINNOW_OK || r.server_status != 0)
     throw std::runtime_error(fmt::format("the DEM server ended with status {}; its log ends:\n{}", r.server_status,
                                          server_->log_tail(10)));

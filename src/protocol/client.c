@@ -35,6 +35,9 @@ struct winnow_client {
   double server_time;
   double summary[WINNOW_DEM_SUMMARY_VALUES]; /* of the last RESULTS, when granted */
   int have_summary;
+  double timings[WINNOW_EXCHANGE_TIMINGS]; /* of the last exchange */
+  int have_timings;
+  double waited, received; /* the last expect(): waiting for the first byte, then reading */
   int status;       /* the failure that made the connection unusable, or WINNOW_OK */
   int server_ended; /* the server sent END: nothing more to say to it */
   uint8_t* buffer;  /* receive buffer, reused across steps */
@@ -131,8 +134,19 @@ static int receive_failed(winnow_client* c, int rc, const char* waiting_for, con
 static int expect(winnow_client* c, uint16_t type, int64_t step, uint64_t max_payload, const char* waiting_for,
                   winnow_wire_header* h) {
   winnow_wire_error err;
-  int rc = winnow_receive_message_into(c->fd, max_payload < REPLY_MAX_PAYLOAD ? REPLY_MAX_PAYLOAD : max_payload,
-                                       c->timeout, h, &c->buffer, &c->capacity, &err);
+  /* The wait for the first byte (the server at work) is timed apart from
+   * the reading, whose waits then get what is left of the timeout. */
+  double t0 = winnow_monotonic_seconds(), t1, left;
+  int rc = winnow_wait_readable(c->fd, c->timeout, &err);
+  t1 = winnow_monotonic_seconds();
+  c->waited = t1 - t0;
+  c->received = 0.0;
+  if (rc == WINNOW_ERR_TIMEOUT) snprintf(err.text, sizeof err.text, "no message within %g s", c->timeout);
+  if (rc) return receive_failed(c, rc, waiting_for, &err);
+  left = c->timeout - c->waited;
+  rc = winnow_receive_message_into(c->fd, max_payload < REPLY_MAX_PAYLOAD ? REPLY_MAX_PAYLOAD : max_payload,
+                                   left > 1e-3 ? left : 1e-3, h, &c->buffer, &c->capacity, &err);
+  c->received = winnow_monotonic_seconds() - t1;
   if (rc) return receive_failed(c, rc, waiting_for, &err);
   if (h->type == type && (step < 0 || h->step == step)) return WINNOW_OK;
   if (h->type == WINNOW_MSG_ERROR) return server_error(c, c->buffer, h->length, waiting_for);
@@ -409,6 +423,7 @@ int winnow_exchange(winnow_client* client, int64_t step, double density, double 
   winnow_wire_message m;
   char sending[64];
   int rc;
+  double t0 = winnow_monotonic_seconds(), t1, t2, t3;
   if (!c) return WINNOW_ERR_ARGUMENT;
   if ((rc = begin_call(c)) || (rc = check_exchange_args(c, step, density, viscosity, time_step, velocity,
                                                         velocity_gradient, pressure_gradient, void_fraction, source)))
@@ -423,7 +438,11 @@ int winnow_exchange(winnow_client* client, int64_t step, double density, double 
   if (winnow_wire_encode_fields(step, &f, &m) != WINNOW_OK)
     return argument_error(c, "winnow_exchange: FIELDS of %" PRIu64 " cells cannot be encoded on this host", c->cells);
   snprintf(sending, sizeof sending, "FIELDS of step %" PRId64, step);
-  if ((rc = send_or_fail(c, &m, sending)) || (rc = receive_results(c, step, c->cells, &r))) return rc;
+  t1 = winnow_monotonic_seconds();
+  if ((rc = send_or_fail(c, &m, sending))) return rc;
+  t2 = winnow_monotonic_seconds();
+  if ((rc = receive_results(c, step, c->cells, &r))) return rc;
+  t3 = t2 + c->waited + c->received; /* expect() ran first in receive_results */
   copy_out(void_fraction, r.void_fraction, r.cells);
   copy_out(source, r.source, 3 * r.cells);
   if (r.implicit_drag) {
@@ -434,6 +453,18 @@ int winnow_exchange(winnow_client* client, int64_t step, double density, double 
   c->server_time = r.time;
   if (r.dem_summary) memcpy(c->summary, r.summary, sizeof c->summary);
   c->have_summary = r.dem_summary;
+  c->timings[WINNOW_TIMING_ENCODE] = t1 - t0;
+  c->timings[WINNOW_TIMING_SEND] = t2 - t1;
+  c->timings[WINNOW_TIMING_WAIT] = c->waited;
+  c->timings[WINNOW_TIMING_RECEIVE] = c->received;
+  c->timings[WINNOW_TIMING_DECODE] = winnow_monotonic_seconds() - t3;
+  c->have_timings = 1;
+  return WINNOW_OK;
+}
+
+int winnow_exchange_timings(const winnow_client* client, double* seconds) {
+  if (!client || !seconds || !client->have_timings) return WINNOW_ERR_ARGUMENT;
+  memcpy(seconds, client->timings, sizeof client->timings);
   return WINNOW_OK;
 }
 

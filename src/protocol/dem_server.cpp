@@ -10,12 +10,14 @@
 #include <vector>
 
 #include "core/device_memory.hpp"
+#include "core/stage_timer.hpp"
 #include "coupling/fluid_coupling.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
 #include "io/frame_writer.hpp"
 #include "io/outlet_log.hpp"
 #include "io/progress.hpp"
+#include "io/timing_report.hpp"
 #include "protocol/link_connection.hpp"
 #include "protocol/token.h"
 
@@ -27,6 +29,30 @@ constexpr const char* kServerName = "winnow dem serve 0.1.0";
 constexpr std::uint32_t kMaxParts = 4096;
 static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles (the wire layout)");
 static_assert(sizeof(Mat3) == 9 * sizeof(double), "Mat3 must be nine packed doubles (the wire layout)");
+
+// Where the server's time between two CFD steps went, besides the DEM and
+// coupling parts (DemTimings, CouplingTimings): the columns of
+// dem_timing.csv (docs/performance.md, "Timing reports").
+struct ServerStepTimes {
+  double wait = 0.0;      // for the first byte of each message: the CFD side at work
+  double receive = 0.0;   // reading the messages off the sockets
+  double decode = 0.0;    // checking FIELDS and gathering the parts' cells
+  double upload = 0.0;    // checking the fields and copying them to the device
+  double download = 0.0;  // the cell results to the host
+  double encode = 0.0;    // building RESULTS
+  double send = 0.0;      // writing them to the sockets
+  double diagnostics = 0.0;  // the DEM summary RESULTS carry (energy, momentum)
+  double output = 0.0;    // frames, checkpoints, outlet rows, progress
+  double busy_start = 0.0, busy_end = 0.0;  // instants: decoding FIELDS began, sending RESULTS began
+};
+
+const std::vector<std::string> kServerTimingParts = {
+    "exchange.wait",   "exchange.receive",    "exchange.decode",
+    "exchange.upload", "dem.neighbour_list",  "dem.pair_forces",
+    "dem.wall_forces_and_sum", "dem.integration", "dem.insertion",
+    "dem.outlets",     "coupling.particle_void_fraction", "coupling.fluid_force",
+    "coupling.cells",  "dem.diagnostics",     "exchange.download", "exchange.encode",
+    "exchange.send",   "output"};
 
 // One connection of the CFD client: its part of the mesh.
 struct Part {
@@ -67,6 +93,9 @@ class DemServer {
   void write_checkpoint_now();
   void restore(const std::string& file);
   bool end_time_reached() const;
+  void start_step_clock();
+  void write_timing_summary();
+  void record_step(std::int64_t step);
 
   const DemCase& case_;
   ServeOptions options_;
@@ -92,6 +121,11 @@ class DemServer {
   double summary_[WINNOW_DEM_SUMMARY_VALUES] = {};
   TransferCounters step_copies_;  // host<->device copies of the CFD steps served
   long copied_steps_ = 0;
+  std::unique_ptr<TimingReport> timing_;  // dem_timing.csv
+  double step_start_ = 0.0;               // where the current row's interval began
+  ServerStepTimes times_;                 // of the current row so far
+  DemTimings dem_before_;
+  CouplingTimings coupling_before_;
 };
 
 DemServer::DemServer(const DemCase& c, const ServeOptions& o, std::FILE* log)
@@ -104,6 +138,8 @@ DemServer::DemServer(const DemCase& c, const ServeOptions& o, std::FILE* log)
   // The case's DEM step bounds the sub-steps (Eq. 13), so the coupling is
   // made before a checkpoint replaces the step.
   coupling_ = std::make_unique<FluidCoupling>(sys_, c.coupling);
+  sys_.enable_timing(true);  // the timing report's parts (one device sync each)
+  coupling_->enable_timing(true);
   if (!options_.restart_file.empty()) restore(options_.restart_file);
   frames_ = std::make_unique<FrameWriter>(dir_, sys_.time());
   if (!c.outlet_names.empty())
@@ -223,6 +259,8 @@ std::vector<ReceivedMessage> DemServer::receive_all(const std::string& waiting_f
   std::vector<ReceivedMessage> out;
   for (Part& p : parts_) {
     out.push_back(p.link.receive(waiting_for));
+    times_.wait += out.back().waited;
+    times_.receive += out.back().read;
     if (out.back().header.type != out.front().header.type)
       throw LinkError(WINNOW_ERR_PROTOCOL,
                       fmt::format("{} sent {} where part {} sent {}", p.link.peer(),
@@ -291,7 +329,9 @@ void DemServer::fill_summary(int substeps, double seconds) {
 }
 
 void DemServer::send_results(std::int64_t step) {
+  double t = monotonic_seconds();
   results_ = coupling_->cell_results().download();
+  times_.download += monotonic_seconds() - t;
   for (Part& p : parts_) {
     winnow_msg_results r{};
     r.cells = p.cells;
@@ -303,13 +343,21 @@ void DemServer::send_results(std::int64_t step) {
     r.particle_velocity = &results_.particle_velocity[p.offset].x;
     r.dem_summary = (capabilities_ & WINNOW_CAP_DEM_SUMMARY) != 0;
     r.summary = summary_;
+    t = monotonic_seconds();
     winnow_wire_message m;
     winnow_wire_encode_results(step, &r, &m);
-    p.link.send(m, fmt::format("RESULTS of step {}", step));
+    const std::string what = fmt::format("RESULTS of step {}", step);
+    const double t1 = monotonic_seconds();
+    if (&p == &parts_.front()) times_.busy_end = t1;
+    p.link.send(m, what);
+    times_.encode += t1 - t;
+    times_.send += monotonic_seconds() - t1;
   }
 }
 
 void DemServer::handle_fields(std::int64_t step, std::vector<ReceivedMessage>& messages) {
+  double t = monotonic_seconds();
+  times_.busy_start = t;
   FluidState f;
   double dt = 0.0;
   f.velocity.resize(cells_);
@@ -340,6 +388,11 @@ void DemServer::handle_fields(std::int64_t step, std::vector<ReceivedMessage>& m
     std::copy(m.velocity_gradient, m.velocity_gradient + 9 * p.cells, &f.velocity_gradient[p.offset].m[0]);
     std::copy(m.pressure_gradient, m.pressure_gradient + 3 * p.cells, &f.pressure_gradient[p.offset].x);
   }
+  times_.decode += monotonic_seconds() - t;
+  t = monotonic_seconds();
+  // The first field recomputes the forces: DEM and coupling work, reported
+  // as such.
+  const double work_before = sys_.timings().total() + coupling_->timings().total();
   const TransferCounters copies_before = transfer_counters();
   try {
     if (!(dt > 0.0) || !std::isfinite(dt))
@@ -350,9 +403,11 @@ void DemServer::handle_fields(std::int64_t step, std::vector<ReceivedMessage>& m
   } catch (const std::invalid_argument& e) {
     throw LinkError(WINNOW_ERR_DATA, fmt::format("FIELDS of step {}: {}", step, e.what()));
   }
-  const auto t0 = std::chrono::steady_clock::now();
+  times_.upload += monotonic_seconds() - t - (sys_.timings().total() + coupling_->timings().total() - work_before);
+  t = monotonic_seconds();
   coupling_->advance();
-  fill_summary(coupling_->substeps(), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  const double advanced = monotonic_seconds() - t;
+  timed(true, times_.diagnostics, [&] { fill_summary(coupling_->substeps(), advanced); });
   last_step_ = step;
   send_results(step);
   step_copies_ = step_copies_ + (transfer_counters() - copies_before);
@@ -365,6 +420,41 @@ void DemServer::send_all_empty(std::uint16_t type, std::int64_t step, const char
     winnow_wire_encode_empty(type, step, &m);
     p.link.send(m, what);
   }
+}
+
+// A row covers the interval from the end of the last one: nothing the
+// server does between two steps falls outside the report.
+void DemServer::start_step_clock() {
+  step_start_ = monotonic_seconds();
+  times_ = ServerStepTimes{};
+  dem_before_ = sys_.timings();
+  coupling_before_ = coupling_->timings();
+}
+
+void DemServer::record_step(std::int64_t step) {
+  const DemTimings& d = sys_.timings();
+  const CouplingTimings& c = coupling_->timings();
+  const DemTimings& d0 = dem_before_;
+  const CouplingTimings& c0 = coupling_before_;
+  const ServerStepTimes& s = times_;
+  // The hook's fluid forces are the coupling's: its parts are reported.
+  timing_->row(step, monotonic_seconds() - step_start_,
+               {s.wait, s.receive, s.decode, s.upload, d.neighbour_list - d0.neighbour_list,
+                d.pair_forces - d0.pair_forces, d.wall_forces_and_sum - d0.wall_forces_and_sum,
+                d.integration - d0.integration, d.insertion - d0.insertion, d.outlets - d0.outlets,
+                c.particle_void_fraction - c0.particle_void_fraction, c.fluid_force - c0.fluid_force,
+                c.cells - c0.cells, s.diagnostics, s.download, s.encode, s.send, s.output},
+               {s.busy_start, s.busy_end});
+  start_step_clock();
+}
+
+void DemServer::write_timing_summary() {
+  if (!timing_) return;
+  const std::string json = (std::filesystem::path(dir_) / "dem_timing.json").string();
+  timing_->write_summary(json, {{"particles", double(sys_.particles().size())},
+                                {"cells", double(cells_)},
+                                {"dem_substeps", double(coupling_->substeps())}});
+  std::fprintf(log_, "timing report: %s (per CFD step: dem_timing.csv)\n", json.c_str());
 }
 
 bool DemServer::end_time_reached() const { return sys_.time() >= end_time_ - 0.5 * fluid_dt_; }
@@ -411,6 +501,9 @@ int DemServer::run() {
                                                        winnow_message_name(first.front().header.type)));
     receive_mesh(first);
     if (sys_.step_count() == 0) frames_->write(sys_);
+    timing_ = std::make_unique<TimingReport>((std::filesystem::path(dir_) / "dem_timing.csv").string(),
+                                             kServerTimingParts, std::vector<std::string>{"busy_start", "busy_end"});
+    start_step_clock();
     next_frame_ = next_multiple(case_.output.interval, sys_.time(), fluid_dt_);
     next_checkpoint_ = next_multiple(case_.output.checkpoint_interval, sys_.time(), fluid_dt_);
     next_outlet_row_ = next_multiple(case_.output.outlet_row_interval(), sys_.time(), fluid_dt_);
@@ -425,11 +518,12 @@ int DemServer::run() {
       }
       if (type == WINNOW_MSG_FIELDS) {
         handle_fields(step, m);
-        write_output(false);
+        timed(true, times_.output, [&] { write_output(false); });
+        record_step(step);
       } else if (type == WINNOW_MSG_MESH) {
         receive_mesh(m);
       } else if (type == WINNOW_MSG_OUTPUT) {
-        write_output(true);
+        timed(true, times_.output, [&] { write_output(true); });
       } else if (type == WINNOW_MSG_END) {
         send_all_empty(WINNOW_MSG_END, last_step_, "END");
         break;
@@ -445,12 +539,14 @@ int DemServer::run() {
     write_checkpoint_now();
     std::fprintf(stderr, "winnow dem serve: the DEM state at t = %.9g s (step %ld) is in %s\n", sys_.time(),
                  sys_.step_count(), checkpoint_.c_str());
+    write_timing_summary();
     return kServeLinkFailed;
   }
   frames_->write(sys_);
   if (outlet_log_) outlet_log_->row(sys_.time(), sys_.outlet_totals());
   write_checkpoint_now();
   progress_->finish(sys_.time(), sys_.step_count(), fmt::format("CFD step {}", last_step_));
+  write_timing_summary();
   std::fprintf(log_, "done: %ld DEM steps, %ld CFD steps, %d frames; checkpoint %s\n", sys_.step_count(), last_step_,
                frames_->frames(), checkpoint_.c_str());
   if (copied_steps_ > 0)

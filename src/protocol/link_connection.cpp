@@ -1,6 +1,7 @@
 #include "protocol/link_connection.hpp"
 
 #include <fmt/format.h>
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <utility>
@@ -36,7 +37,17 @@ LinkConnection& LinkConnection::operator=(LinkConnection&& o) noexcept {
 ReceivedMessage LinkConnection::receive(const std::string& waiting_for) {
   ReceivedMessage m;
   winnow_wire_error err{};
-  const int rc = winnow_receive_message_into(fd_, max_payload_, timeout_, &m.header, &buffer_, &capacity_, &err);
+  // Waiting for the first byte is timed apart from reading the message.
+  const double t0 = winnow_monotonic_seconds();
+  int rc = winnow_wait_readable(fd_, timeout_, &err);
+  const double t1 = winnow_monotonic_seconds();
+  m.waited = t1 - t0;
+  if (rc == WINNOW_ERR_TIMEOUT)
+    throw LinkError(rc, fmt::format("waiting for {} from {}: no message within {:g} s", waiting_for, peer_, timeout_));
+  if (rc == WINNOW_OK)
+    rc = winnow_receive_message_into(fd_, max_payload_, std::max(timeout_ - m.waited, 1e-3), &m.header, &buffer_,
+                                     &capacity_, &err);
+  m.read = winnow_monotonic_seconds() - t1;
   if (rc != WINNOW_OK)
     throw LinkError(rc, fmt::format("waiting for {} from {}: {}", waiting_for, peer_, err.text));
   m.payload = buffer_;

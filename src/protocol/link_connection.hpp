@@ -25,6 +25,8 @@ class LinkError : public std::runtime_error {
 struct ReceivedMessage {
   winnow_wire_header header{};
   const std::uint8_t* payload = nullptr;  // valid until the next receive
+  double waited = 0.0;  // s until its first byte could be read (the peer at work)
+  double read = 0.0;    // s to read it off the socket
 };
 
 class LinkConnection {

@@ -185,6 +185,13 @@ static int wait_until(int fd, short events, double deadline, winnow_wire_error* 
   }
 }
 
+int winnow_wait_readable(int fd, double timeout_seconds, winnow_wire_error* err) {
+  int rc = wait_until(fd, POLLIN, now_seconds() + timeout_seconds, err);
+  return rc == WINNOW_OK ? ok(err) : rc;
+}
+
+double winnow_monotonic_seconds(void) { return now_seconds(); }
+
 static void set_nodelay(int fd) {
   /* Each step is one small request and one reply: Nagle would add latency. */
   int one = 1;

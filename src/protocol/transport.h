@@ -69,6 +69,15 @@ int winnow_receive_message(int fd, uint64_t max_payload, double timeout_seconds,
 int winnow_receive_message_into(int fd, uint64_t max_payload, double timeout_seconds, winnow_wire_header* h,
                                 uint8_t** buffer, size_t* capacity, winnow_wire_error* err);
 
+/* Waits up to timeout_seconds for fd to have something to read (or to be
+ * hung up: the receive that follows says how). WINNOW_OK, _TIMEOUT, _IO.
+ * Lets a caller tell the time it waited for the peer from the time the
+ * message took to arrive. */
+int winnow_wait_readable(int fd, double timeout_seconds, winnow_wire_error* err);
+
+/* A monotonic clock, seconds (for timing the conversation). */
+double winnow_monotonic_seconds(void);
+
 void winnow_socket_close(int fd);
 
 #ifdef __cplusplus
