@@ -27,7 +27,8 @@ add_executable(winnow_tests
   test_device_discipline.cpp
   test_transfer_budget.cpp
   test_progress.cpp
-  test_timing_report.cpp)
+  test_timing_report.cpp
+  test_large_bed.cpp)
 target_link_libraries(winnow_tests PRIVATE winnow_io winnow_protocol winnow_run GTest::gtest_main)
 # test_link.cpp runs the server and the example client as separate processes.
 add_dependencies(winnow_tests winnow prescribed_flow)

@@ -7,8 +7,10 @@
 
 #include <fmt/format.h>
 
+#include "dem/dem_system.hpp"
 #include "dem/time_step.hpp"
 #include "io/case_file.hpp"
+#include "io/checkpoint.hpp"
 #include "io/cfd_case.hpp"
 #include "io/dem_run.hpp"
 #include "io/toml_reader.hpp"
@@ -375,4 +377,51 @@ type = "periodic"
   const std::string dt = cfd_error(replace(cfd, "time_step = 1e-4", "time_step = -1"));
   EXPECT_NE(dt.find("[cfd] time_step"), std::string::npos) << dt;
   EXPECT_NE(cfd_error(valid_case).find("no [cfd] table"), std::string::npos);
+}
+
+// [[particles]] checkpoint: a settled bed's spheres start a new case (at
+// t = 0, this case's densities, new ids); a missing file or a material the
+// case lacks is refused naming the key.
+TEST(CaseFile, ParticlesFromACheckpointKeepPositionsSizesAndMaterials) {
+  HostParticles p;
+  p.add({0.05, 0.05, 0.01}, {0.1, 0.0, 0.0}, 0.002, 1000.0, 0, 40);
+  p.add({0.05, 0.06, 0.01}, {0.0, 0.0, -0.2}, 0.003, 1000.0, 0, 41);
+  p.omega[1] = {1.0, 2.0, 3.0};
+  Material m;
+  m.young_modulus = 1e7;
+  m.poisson_ratio = 0.3;
+  m.density = 1000.0;
+  DemSettings settings;
+  settings.time_step = 1e-5;
+  settings.skin = 0.001;
+  DemSystem sys(p, {}, {m, m, m, m}, {}, settings);
+  const auto dir = std::filesystem::temp_directory_path() / "winnow_case_tests";
+  std::filesystem::create_directories(dir);
+  write_checkpoint((dir / "settled.wnc").string(), sys.save());
+  const std::string text = replace(valid_case,
+                                   "material = \"glass\"\nradius = 0.002\npositions = [[0.05, 0.05, 0.05], [0.05, "
+                                   "0.05, 0.06]]",
+                                   "checkpoint = \"settled.wnc\"");
+  const DemCase c = read_dem_case(write_case(text));
+  ASSERT_EQ(c.particles.size(), 2u);
+  const std::size_t k = c.particles.radius[0] == 0.003 ? 0 : 1;  // the checkpoint holds them sorted
+  EXPECT_EQ(c.particles.pos[k].y, 0.06);
+  EXPECT_EQ(c.particles.radius[k], 0.003);
+  EXPECT_EQ(c.particles.vel[k].z, -0.2);
+  EXPECT_EQ(c.particles.omega[k].z, 3.0);
+  EXPECT_NEAR(c.particles.mass[k], 2500.0 * 4.0 / 3.0 * M_PI * 0.003 * 0.003 * 0.003, 1e-15);  // this case's glass
+  EXPECT_EQ(c.particles.id[0] + c.particles.id[1], 1);  // new ids 0 and 1
+  const DemCase rest = read_dem_case(write_case(text + "keep_velocities = false\n"));
+  EXPECT_EQ(rest.particles.vel[k].z, 0.0);
+  EXPECT_EQ(rest.particles.omega[k].z, 0.0);
+
+  const std::string missing = error_of(replace(text, "settled.wnc", "nowhere.wnc"));
+  EXPECT_NE(missing.find("[[particles]] #1"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("checkpoint"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("nowhere.wnc"), std::string::npos) << missing;
+  p.material[1] = 3;  // the fourth material: this case has one
+  write_checkpoint((dir / "settled.wnc").string(), DemSystem(p, {}, {m, m, m, m}, {}, settings).save());
+  const std::string material = error_of(text);
+  EXPECT_NE(material.find("material #3"), std::string::npos) << material;
+  EXPECT_NE(error_of(text + "radius = 0.002\n").find("radius"), std::string::npos);  // not with checkpoint
 }

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "dem/time_step.hpp"
+#include "io/checkpoint.hpp"
 #include "io/stl_reader.hpp"
 #include "io/toml_reader.hpp"
 
@@ -210,11 +211,45 @@ double read_radius(TableReader& r) {
   return 0.5 * r.number("diameter", std::nullopt, positive());
 }
 
+// The spheres of a checkpoint (a settled bed made by `winnow dem`): their
+// positions, velocities, spins, sizes and materials, with this case's
+// densities and new ids; the contact history and the time are not taken.
+void read_checkpoint_particles(TableReader& r, DemCase& c) {
+  const std::string file = r.string("checkpoint");
+  const std::filesystem::path case_dir = std::filesystem::path(c.file).parent_path();
+  const std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : case_dir / file;
+  const bool velocities = r.boolean("keep_velocities", true);
+  r.finish();
+  DemState state;
+  try {
+    state = read_checkpoint(path.string());
+  } catch (const std::exception& e) {
+    r.fail("checkpoint", fmt::format("{} (a checkpoint is written at the end of a `winnow dem` run; the case's "
+                                     "README says which run makes this one)",
+                                     e.what()));
+  }
+  const HostParticles& p = state.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const int mat = p.material[i];
+    if (mat < 0 || std::size_t(mat) >= c.materials.size())
+      r.fail("checkpoint", fmt::format("{} uses material #{} (counting from 0), but this case defines {} materials; "
+                                       "the checkpoint's materials are this case's [[material]] tables in order",
+                                       path.string(), mat, c.materials.size()));
+    c.particles.add(p.pos[i], velocities ? p.vel[i] : Vec3{}, p.radius[i], c.materials[std::size_t(mat)].density, mat,
+                    std::int64_t(c.particles.size()));
+    c.particles.omega.back() = velocities ? p.omega[i] : Vec3{};
+  }
+}
+
 void read_particle_lists(TableReader& top, DemCase& c, const MaterialIndex& index) {
   const toml::array* list = top.table_array("particles");
   if (!list) return;
   for (std::size_t k = 0; k < list->size(); ++k) {
     TableReader r(*list->get(k)->as_table(), c.file, fmt::format("[[particles]] #{}", k + 1));
+    if (r.has("checkpoint")) {
+      read_checkpoint_particles(r, c);
+      continue;
+    }
     const int mat = material_ref(r, index);
     const double radius = read_radius(r);
     const std::vector<Vec3> x = r.vec3_list("positions");

@@ -1,0 +1,177 @@
+#!/usr/bin/env python3
+"""Writes the case files of the reference paper's large fluidized bed
+(He et al. 2020, section 3.2, Table 1), or of the same bed made wider or
+narrower for a scale study (bench/scale) or a short test:
+
+  settle.toml  `winnow dem`: a jittered lattice falls into the box and
+               settles; its checkpoint (settled/checkpoint.wnc) is the
+               coupled run's initial state
+  case.toml    `winnow run`: the settled bed fluidized by air at 2.6 m/s
+
+The paper's bed: 384 d x 384 d x 192 d with d = 4 mm, 1,327,104 spheres, a
+128 x 128 x 64 grid of cells of 3 d. A narrower or wider bed keeps the
+depth (16 lattice layers, which settle to about 8 d), the height, the cell
+size and every property, and scales the floor: a square of 12 m d on a
+side holds 1296 m^2 spheres on (4 m)^2 x 64 cells (m = 32: the paper's).
+
+Usage: make_bed.py [--spheres N | --tiles M] [--out DIR] [--cfd-steps K]
+"""
+import argparse
+import math
+import os
+import sys
+
+D = 0.004  # m, sphere diameter (Table 1)
+LAYERS = 16  # lattice layers: 288 x 288 x 16 = 1,327,104 at the paper's width
+HEIGHT = 192  # box height in d
+PAPER_TILES = 32
+DT = 6e-5  # s, the DEM and the CFD step (Table 1)
+
+MATERIALS = """[[material]]
+name = "spheres"
+young_modulus = 1.0e7     # Pa
+poisson_ratio = 0.3
+density = 2700.0          # kg/m^3
+restitution = {e}
+friction = 0.3
+rolling_friction = 0.01
+
+[[material]]
+name = "walls"
+young_modulus = 1.0e7
+poisson_ratio = 0.3
+density = 2700.0          # unused for walls
+restitution = {e}
+friction = 0.3
+rolling_friction = 0.01
+
+[contact]
+rolling_resistance = "constant_torque"
+
+[[wall]]
+type = "box"
+material = "walls"
+min = [0.0, 0.0, 0.0]
+max = [{w:.6g}, {w:.6g}, {h:.6g}]
+"""
+
+SETTLE = """# The initial state of the large fluidized bed (He et al. 2020, section 3.2):
+# {n:,} spheres of 4 mm on a jittered {rows} x {rows} x {layers} lattice fall into a
+# {wmm:.0f} x {wmm:.0f} x {hmm:.0f} mm box and settle. Made by make_bed.py; run with
+#   winnow dem settle.toml
+# (README.md says how long it takes). Restitution is 0.3 here, not the
+# paper's 0.9, so that the pour comes to rest sooner: only the packing is
+# kept (case.toml takes the positions, with its own materials).
+
+[simulation]
+end_time = 0.25           # s: the lattice lands by about 0.1 s, then settles
+time_step = {dt:g}           # s (Table 1)
+
+{materials}
+[[lattice]]
+material = "spheres"
+diameter = {d:g}
+count = [{rows}, {rows}, {layers}]
+spacing = {s:.9g}     # 4/3 d: {rows} spheres span the floor
+origin = [{o:.9g}, {o:.9g}, {o:.9g}]
+jitter = 0.0004
+seed = 3
+
+[output]
+directory = "settled"     # checkpoint.wnc at the end: case.toml starts from it
+interval = 0              # frames: the first and the last
+progress_interval = 10
+"""
+
+CASE = """# The large fluidized bed of He et al. (2020), section 3.2 and Table 1:
+# {n:,} spheres of 4 mm (2700 kg/m^3, E 1e7 Pa, nu 0.3, e 0.9, mu 0.3,
+# mu_r 0.01) settled in a {wmm:.0f} x {wmm:.0f} x {hmm:.0f} mm box, air (1.225 kg/m^3,
+# 1.789e-5 Pa s) entering at 2.6 m/s through the bottom, a pressure outlet
+# at the top, no-slip walls, a {cx} x {cx} x {cz} grid (cells of 3 d), dt = 6e-5 s
+# for the DEM and the CFD. Made by make_bed.py; first settle the bed
+# (winnow dem settle.toml), then run with
+#   winnow run case.toml
+# README.md says what to expect and how long it takes.
+
+[simulation]
+end_time = {end:.9g}          # s: {steps} CFD steps (the paper averages its timings over 1000)
+time_step = {dt:g}           # s: one DEM step per CFD step
+
+{materials}
+[[particles]]
+checkpoint = "settled/checkpoint.wnc"   # written by `winnow dem settle.toml`
+keep_velocities = false
+
+[coupling]
+drag_law = "gidaspow"
+cell_mode = "particle_shares"
+drag_void_fraction = "cell"
+
+[cfd]
+min = [0.0, 0.0, 0.0]
+max = [{w:.6g}, {w:.6g}, {h:.6g}]
+cells = [{cx}, {cx}, {cz}]     # cells of 3 d = 12 mm
+time_step = {dt:g}           # s
+density = 1.225           # air, kg/m^3
+viscosity = 1.789e-5      # Pa s
+
+[cfd.boundary.zmin]
+type = "velocity_inlet"
+velocity = [0.0, 0.0, 2.6]  # m/s, superficial
+
+[cfd.boundary.zmax]
+type = "pressure_outlet"
+pressure = 0.0
+
+[output]
+directory = "results"
+interval = {frames:.9g}          # s between frames (fluid and particles)
+progress_interval = 10
+"""
+
+
+def bed(tiles):
+    rows = 9 * tiles  # spheres per side: 0.75 x the width in d
+    width = 12 * tiles  # in d
+    return rows, width, rows * rows * LAYERS
+
+
+def tiles_for(spheres):
+    return max(1, round(math.sqrt(spheres / (81.0 * LAYERS))))
+
+
+def write(out, tiles, cfd_steps):
+    rows, width, n = bed(tiles)
+    w, h = width * D, HEIGHT * D
+    s = 4.0 * D / 3.0
+    common = dict(n=n, rows=rows, layers=LAYERS, w=w, h=h, wmm=1000 * w, hmm=1000 * h, dt=DT, d=D)
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "settle.toml"), "w") as f:
+        f.write(SETTLE.format(materials=MATERIALS.format(e=0.3, w=w, h=h), s=s, o=s / 2.0, **common))
+    end = cfd_steps * DT
+    with open(os.path.join(out, "case.toml"), "w") as f:
+        f.write(CASE.format(materials=MATERIALS.format(e=0.9, w=w, h=h), cx=width // 3, cz=HEIGHT // 3, end=end,
+                            steps=cfd_steps, frames=end / 3.0, **common))
+    return n
+
+
+def main(argv):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("--spheres", type=int, help="about this many spheres (the nearest bed of the family)")
+    g.add_argument("--tiles", type=int, help=f"floor of 12 x TILES diameters on a side ({PAPER_TILES}: the paper's)")
+    p.add_argument("--out", default=os.path.dirname(os.path.abspath(__file__)), help="folder to write (default: here)")
+    p.add_argument("--cfd-steps", type=int, default=1000, help="CFD steps of case.toml (default 1000, as the paper)")
+    a = p.parse_args(argv[1:])
+    tiles = a.tiles if a.tiles else tiles_for(a.spheres) if a.spheres else PAPER_TILES
+    if tiles < 1 or a.cfd_steps < 1:
+        p.error("--tiles, --spheres and --cfd-steps must be positive")
+    n = write(a.out, tiles, a.cfd_steps)
+    rows, width, _ = bed(tiles)
+    print(f"make_bed: {n:,} spheres ({rows} x {rows} x {LAYERS}), floor {width} d = {width * D * 1000:.0f} mm, "
+          f"{width // 3} x {width // 3} x {HEIGHT // 3} cells, {a.cfd_steps} CFD steps -> {a.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
