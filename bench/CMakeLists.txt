@@ -24,3 +24,8 @@ add_executable(backend_fingerprint backend_fingerprint.cpp)
 target_include_directories(backend_fingerprint PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 target_link_libraries(backend_fingerprint PRIVATE winnow_io)
 winnow_target_defaults(backend_fingerprint)
+
+# The scale study's beds (bench/scale drives it).
+add_executable(scale_bed scale_bed.cpp)
+target_link_libraries(scale_bed PRIVATE winnow_io)
+winnow_target_defaults(scale_bed)

@@ -54,7 +54,8 @@ add_library(winnow_io STATIC
   io/atomic_file.cpp
   io/outlet_log.cpp
   io/stl_reader.cpp
-  io/timing_report.cpp)
+  io/timing_report.cpp
+  io/memory_usage.cpp)
 target_include_directories(winnow_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_io PUBLIC winnow_dem tomlplusplus::tomlplusplus fmt::fmt)
 winnow_target_defaults(winnow_io)

@@ -14,7 +14,7 @@ depth (16 lattice layers, which settle to about 8 d), the height, the cell
 size and every property, and scales the floor: a square of 12 m d on a
 side holds 1296 m^2 spheres on (4 m)^2 x 64 cells (m = 32: the paper's).
 
-Usage: make_bed.py [--spheres N | --tiles M] [--out DIR] [--cfd-steps K]
+Usage: make_bed.py [--spheres N | --tiles M] [--out DIR] [--cfd-steps K] [--checkpoint FILE]
 """
 import argparse
 import math
@@ -99,7 +99,7 @@ time_step = {dt:g}           # s: one DEM step per CFD step
 
 {materials}
 [[particles]]
-checkpoint = "settled/checkpoint.wnc"   # written by `winnow dem settle.toml`
+checkpoint = "{checkpoint}"   # written by `winnow dem settle.toml`
 keep_velocities = false
 
 [coupling]
@@ -140,7 +140,7 @@ def tiles_for(spheres):
     return max(1, round(math.sqrt(spheres / (81.0 * LAYERS))))
 
 
-def write(out, tiles, cfd_steps):
+def write(out, tiles, cfd_steps, checkpoint="settled/checkpoint.wnc"):
     rows, width, n = bed(tiles)
     w, h = width * D, HEIGHT * D
     s = 4.0 * D / 3.0
@@ -151,7 +151,7 @@ def write(out, tiles, cfd_steps):
     end = cfd_steps * DT
     with open(os.path.join(out, "case.toml"), "w") as f:
         f.write(CASE.format(materials=MATERIALS.format(e=0.9, w=w, h=h), cx=width // 3, cz=HEIGHT // 3, end=end,
-                            steps=cfd_steps, frames=end / 3.0, **common))
+                            steps=cfd_steps, frames=end / 3.0, checkpoint=checkpoint, **common))
     return n
 
 
@@ -162,11 +162,13 @@ def main(argv):
     g.add_argument("--tiles", type=int, help=f"floor of 12 x TILES diameters on a side ({PAPER_TILES}: the paper's)")
     p.add_argument("--out", default=os.path.dirname(os.path.abspath(__file__)), help="folder to write (default: here)")
     p.add_argument("--cfd-steps", type=int, default=1000, help="CFD steps of case.toml (default 1000, as the paper)")
+    p.add_argument("--checkpoint", default="settled/checkpoint.wnc",
+                   help="the settled bed case.toml starts from, relative to it (default: what settle.toml writes)")
     a = p.parse_args(argv[1:])
     tiles = a.tiles if a.tiles else tiles_for(a.spheres) if a.spheres else PAPER_TILES
     if tiles < 1 or a.cfd_steps < 1:
         p.error("--tiles, --spheres and --cfd-steps must be positive")
-    n = write(a.out, tiles, a.cfd_steps)
+    n = write(a.out, tiles, a.cfd_steps, a.checkpoint)
     rows, width, _ = bed(tiles)
     print(f"make_bed: {n:,} spheres ({rows} x {rows} x {LAYERS}), floor {width} d = {width * D * 1000:.0f} mm, "
           f"{width // 3} x {width // 3} x {HEIGHT // 3} cells, {a.cfd_steps} CFD steps -> {a.out}")

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fcntl.h>
+#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 #include <stdexcept>
@@ -11,13 +12,15 @@
 
 namespace winnow {
 
-void write_file_atomically(const std::string& path, const std::string& bytes, Durability durability) {
+void write_file_atomically(const std::string& path, const std::string& bytes, Durability durability,
+                           const WriteProgress& progress) {
+  constexpr std::size_t chunk = std::size_t(64) << 20;
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) throw std::runtime_error(fmt::format("cannot write {}: {}", tmp, std::strerror(errno)));
-  std::size_t done = 0;
+  std::size_t done = 0, report_at = chunk;
   while (done < bytes.size()) {
-    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
+    const ssize_t w = ::write(fd, bytes.data() + done, std::min(chunk, bytes.size() - done));
     if (w < 0 && errno == EINTR) continue;
     if (w <= 0) {
       const int err = errno;
@@ -25,6 +28,10 @@ void write_file_atomically(const std::string& path, const std::string& bytes, Du
       throw std::runtime_error(fmt::format("cannot write {}: {}", tmp, std::strerror(err)));
     }
     done += std::size_t(w);
+    if (progress && (done >= report_at || done == bytes.size())) {
+      progress(done, bytes.size());
+      report_at = done + chunk;
+    }
   }
   if ((durability == Durability::synced && ::fsync(fd) != 0) || ::close(fd) != 0)
     throw std::runtime_error(fmt::format("cannot flush {} to disk: {}", tmp, std::strerror(errno)));

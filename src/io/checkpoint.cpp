@@ -1,9 +1,11 @@
 #include "io/checkpoint.hpp"
 
 #include "io/atomic_file.hpp"
+#include "io/memory_usage.hpp"
 
 #include <cerrno>
 #include <cstdio>
+#include <chrono>
 #include <cstring>
 #include <fmt/format.h>
 #include <map>
@@ -30,20 +32,21 @@ class Writer {
     append(v.data(), v.size() * sizeof(T));
     ++sections_;
   }
+  // The file's bytes: the header (magic, version, section count), the
+  // sections, the checksum. Built in place: a checkpoint of a large bed is
+  // gigabytes, and a copy would double the peak memory.
   std::string finish() {
-    std::string out(magic, sizeof magic);
     const std::uint32_t version = checkpoint_format_version, sections = sections_;
-    out.append(reinterpret_cast<const char*>(&version), sizeof version);
-    out.append(reinterpret_cast<const char*>(&sections), sizeof sections);
-    out += body_;
-    const std::uint64_t sum = fnv1a64(reinterpret_cast<const unsigned char*>(out.data()), out.size());
-    out.append(reinterpret_cast<const char*>(&sum), sizeof sum);
-    return out;
+    std::memcpy(&body_[sizeof magic], &version, sizeof version);
+    std::memcpy(&body_[sizeof magic + sizeof version], &sections, sizeof sections);
+    const std::uint64_t sum = fnv1a64(reinterpret_cast<const unsigned char*>(body_.data()), body_.size());
+    append(&sum, sizeof sum);
+    return std::move(body_);
   }
 
  private:
   void append(const void* p, std::size_t n) { body_.append(static_cast<const char*>(p), n); }
-  std::string body_;
+  std::string body_ = std::string(magic, sizeof magic) + std::string(2 * sizeof(std::uint32_t), '\0');
   std::uint32_t sections_ = 0;
 };
 
@@ -128,7 +131,46 @@ std::uint64_t fnv1a64(const unsigned char* data, std::size_t n) {
 
 static_assert(sizeof(MeshContactSlot) == 80, "docs/checkpoint-format.md documents an 80-byte mesh slot");
 
-void write_checkpoint(const std::string& path, const DemState& s) {
+namespace {
+
+// The progress of one large checkpoint write, on `log`.
+class WriteReport {
+ public:
+  WriteReport(std::FILE* log, const std::string& path) : log_(log), path_(path), start_(now()), last_(start_) {}
+  void encoded(std::size_t bytes) {
+    encoded_ = now();
+    on_ = log_ && bytes > (std::size_t(256) << 20);
+    if (on_) std::fprintf(log_, "checkpoint: writing %s to %s\n", format_bytes(double(bytes)).c_str(), path_.c_str());
+  }
+  void written(std::size_t done, std::size_t total) {
+    if (!on_ || done == total || now() - last_ < 2.0) return;
+    last_ = now();
+    std::fprintf(log_, "checkpoint: %.0f%% of %s, %.1f s\n", 100.0 * double(done) / double(total),
+                 format_bytes(double(total)).c_str(), last_ - start_);
+    std::fflush(log_);
+  }
+  void finished(std::size_t bytes) const {
+    if (!on_) return;
+    const double t = now() - start_;
+    std::fprintf(log_, "checkpoint: %s in %.1f s (%.0f MB/s; encoding %.1f s, writing and syncing %.1f s)\n",
+                 format_bytes(double(bytes)).c_str(), t, 1e-6 * double(bytes) / t, encoded_ - start_, now() - encoded_);
+    std::fflush(log_);
+  }
+
+ private:
+  static double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
+  std::FILE* log_;
+  std::string path_;
+  double start_, last_, encoded_ = 0.0;
+  bool on_ = false;
+};
+
+}  // namespace
+
+void write_checkpoint(const std::string& path, const DemState& s, std::FILE* log) {
+  WriteReport report(log, path);
   Writer w;
   w.section("meta.f64", std::vector<double>{s.time, s.time_step});
   w.section("meta.i64", std::vector<std::int64_t>{s.steps, s.list.rebuilds, s.walls.n_walls, s.next_id});
@@ -173,7 +215,11 @@ void write_checkpoint(const std::string& path, const DemState& s) {
     w.section("f.drag_k", s.fluid.drag_coefficient);
     w.section("f.void_frac", s.fluid.void_fraction);
   }
-  write_file_atomically(path, w.finish(), Durability::synced);
+  const std::string bytes = w.finish();
+  report.encoded(bytes.size());
+  write_file_atomically(path, bytes, Durability::synced,
+                        [&](std::size_t done, std::size_t total) { report.written(done, total); });
+  report.finished(bytes.size());
 }
 
 DemState read_checkpoint(const std::string& path) {

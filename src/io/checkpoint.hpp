@@ -3,6 +3,7 @@
 // atomically (temporary file, fsync, rename) with a format version and a
 // checksum; reading refuses a foreign, newer, truncated or corrupt file with
 // a message that says which. Format: docs/checkpoint-format.md.
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -17,7 +18,9 @@ class CheckpointError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-void write_checkpoint(const std::string& path, const DemState& state);
+// With `log`, a checkpoint of more than 256 MB says so as it goes (a
+// progress line every 2 s, then its size, time and rate).
+void write_checkpoint(const std::string& path, const DemState& state, std::FILE* log = nullptr);
 DemState read_checkpoint(const std::string& path);
 
 // FNV-1a, 64 bit, over a byte range (the checkpoint's checksum).

@@ -21,6 +21,7 @@
 #include "io/cfd_case.hpp"
 #include "io/fluid_monitors.hpp"
 #include "io/frame_writer.hpp"
+#include "io/memory_usage.hpp"
 #include "io/progress.hpp"
 #include "io/server_process.hpp"
 #include "io/coupled_timing.hpp"
@@ -248,7 +249,8 @@ void CoupledRun::write_timing_reports() const {
   const std::filesystem::path d(dir_);
   const std::map<std::string, double> facts = {{"particles", summary_[WINNOW_SUMMARY_PARTICLES]},
                                                 {"cells", double(n_)},
-                                                {"dem_substeps", double(dem_link_substeps_)}};
+                                                {"dem_substeps", double(dem_link_substeps_)},
+                                                {"cfd_peak_resident_bytes", double(peak_resident_bytes())}};
   timing_->write_summary((d / "cfd_timing.json").string(), facts);
   try {
     merge_coupled_timing((d / "cfd_timing.csv").string(), (d / "dem_timing.csv").string(),
@@ -348,8 +350,10 @@ CoupledRunSummary run_coupled_case(const std::string& case_path, const CoupledRu
   const std::string dir = options.output_directory.empty() ? read_cfd_case(case_path).output_directory
                                                            : options.output_directory;
   if (options.plots) plot_monitors(dir, log);
-  std::fprintf(log, "done: %ld CFD steps to t = %.6g s in %.1f s%s\n", r.cfd_steps, r.sim_time, r.wall_seconds,
-               r.interrupted ? " (interrupted)" : "");
+  std::fprintf(log, "done: %ld CFD steps to t = %.6g s in %.1f s%s; peak memory %s (the DEM server's: the end of "
+                    "dem_server.log)\n",
+               r.cfd_steps, r.sim_time, r.wall_seconds, r.interrupted ? " (interrupted)" : "",
+               format_bytes(double(peak_resident_bytes())).c_str());
   return r;
 }
 

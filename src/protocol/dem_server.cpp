@@ -16,6 +16,7 @@
 #include "io/checkpoint.hpp"
 #include "io/frame_writer.hpp"
 #include "io/outlet_log.hpp"
+#include "io/memory_usage.hpp"
 #include "io/progress.hpp"
 #include "io/timing_report.hpp"
 #include "protocol/link_connection.hpp"
@@ -453,7 +454,8 @@ void DemServer::write_timing_summary() {
   const std::string json = (std::filesystem::path(dir_) / "dem_timing.json").string();
   timing_->write_summary(json, {{"particles", double(sys_.particles().size())},
                                 {"cells", double(cells_)},
-                                {"dem_substeps", double(coupling_->substeps())}});
+                                {"dem_substeps", double(coupling_->substeps())},
+                                {"peak_resident_bytes", double(peak_resident_bytes())}});
   std::fprintf(log_, "timing report: %s (per CFD step: dem_timing.csv)\n", json.c_str());
 }
 
@@ -462,7 +464,7 @@ bool DemServer::end_time_reached() const { return sys_.time() >= end_time_ - 0.5
 void DemServer::write_checkpoint_now() {
   DemState state = sys_.save();
   coupling_->save(state);
-  write_checkpoint(checkpoint_, state);
+  write_checkpoint(checkpoint_, state, log_);
 }
 
 // After each reply: frames and checkpoints at their intervals (the CFD side
@@ -547,8 +549,9 @@ int DemServer::run() {
   write_checkpoint_now();
   progress_->finish(sys_.time(), sys_.step_count(), fmt::format("CFD step {}", last_step_));
   write_timing_summary();
-  std::fprintf(log_, "done: %ld DEM steps, %ld CFD steps, %d frames; checkpoint %s\n", sys_.step_count(), last_step_,
-               frames_->frames(), checkpoint_.c_str());
+  std::fprintf(log_, "done: %ld DEM steps, %ld CFD steps, %d frames; checkpoint %s; peak memory %s\n",
+               sys_.step_count(), last_step_, frames_->frames(), checkpoint_.c_str(),
+               format_bytes(double(peak_resident_bytes())).c_str());
   if (copied_steps_ > 0)
     std::fprintf(log_, "device copies per CFD step (fields in, sub-steps, results out; output not counted): %.4g "
                        "bytes up, %.4g bytes down, %.3g copies\n",
