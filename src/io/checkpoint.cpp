@@ -9,6 +9,7 @@
 #include <cstring>
 #include <fmt/format.h>
 #include <map>
+#include <memory>
 
 namespace winnow {
 
@@ -21,33 +22,55 @@ constexpr std::size_t tag_bytes = 16;
 // reader checks the magic, which a big-endian writer would not match.
 class Writer {
  public:
+  // Records a section; its bytes are copied by finish(), so `v` must live
+  // until then.
   template <class T>
   void section(const char* tag, const std::vector<T>& v) {
-    char t[tag_bytes] = {};  // NUL-padded; tags are at most 15 characters
-    std::memcpy(t, tag, strnlen(tag, tag_bytes - 1));
-    append(t, tag_bytes);
-    const std::uint64_t size = sizeof(T), count = v.size();
-    append(&size, sizeof size);
-    append(&count, sizeof count);
-    append(v.data(), v.size() * sizeof(T));
-    ++sections_;
+    pending_.push_back({tag, sizeof(T), v.size(), v.data()});
   }
-  // The file's bytes: the header (magic, version, section count), the
-  // sections, the checksum. Built in place: a checkpoint of a large bed is
-  // gigabytes, and a copy would double the peak memory.
-  std::string finish() {
-    const std::uint32_t version = checkpoint_format_version, sections = sections_;
-    std::memcpy(&body_[sizeof magic], &version, sizeof version);
-    std::memcpy(&body_[sizeof magic + sizeof version], &sections, sizeof sections);
-    const std::uint64_t sum = fnv1a64(reinterpret_cast<const unsigned char*>(body_.data()), body_.size());
-    append(&sum, sizeof sum);
-    return std::move(body_);
+  // A temporary is kept here until finish().
+  template <class T>
+  void section(const char* tag, std::vector<T>&& v) {
+    auto kept = std::make_shared<std::vector<T>>(std::move(v));
+    kept_.push_back(kept);
+    section(tag, *kept);
+  }
+  // The file's bytes: the header (magic, version, section count), each
+  // section (tag, element size, count, data), the checksum. Allocated once:
+  // a checkpoint of a large bed is gigabytes, and growing it by doubling
+  // would copy and fault in its pages several times.
+  std::string finish() const {
+    std::size_t total = sizeof magic + 2 * sizeof(std::uint32_t) + sizeof(std::uint64_t);
+    for (const Pending& p : pending_) total += tag_bytes + 2 * sizeof(std::uint64_t) + p.size * p.count;
+    std::string out;
+    out.reserve(total);
+    const std::uint32_t version = checkpoint_format_version, sections = std::uint32_t(pending_.size());
+    append(out, magic, sizeof magic);
+    append(out, &version, sizeof version);
+    append(out, &sections, sizeof sections);
+    for (const Pending& p : pending_) {
+      char t[tag_bytes] = {};  // NUL-padded; tags are at most 15 characters
+      std::memcpy(t, p.tag, strnlen(p.tag, tag_bytes - 1));
+      append(out, t, tag_bytes);
+      const std::uint64_t size = p.size, count = p.count;
+      append(out, &size, sizeof size);
+      append(out, &count, sizeof count);
+      append(out, p.data, p.size * p.count);
+    }
+    const std::uint64_t sum = fnv1a64(reinterpret_cast<const unsigned char*>(out.data()), out.size());
+    append(out, &sum, sizeof sum);
+    return out;
   }
 
  private:
-  void append(const void* p, std::size_t n) { body_.append(static_cast<const char*>(p), n); }
-  std::string body_ = std::string(magic, sizeof magic) + std::string(2 * sizeof(std::uint32_t), '\0');
-  std::uint32_t sections_ = 0;
+  struct Pending {
+    const char* tag;
+    std::size_t size, count;
+    const void* data;
+  };
+  static void append(std::string& out, const void* p, std::size_t n) { out.append(static_cast<const char*>(p), n); }
+  std::vector<Pending> pending_;
+  std::vector<std::shared_ptr<const void>> kept_;
 };
 
 struct Section {
