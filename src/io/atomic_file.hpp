@@ -2,7 +2,6 @@
 // Writing a whole file so that a reader (or a crash) never sees half of it:
 // the bytes go to PATH.tmp, which is renamed over PATH.
 #include <cstddef>
-#include <functional>
 #include <string>
 
 namespace winnow {
@@ -11,11 +10,26 @@ namespace winnow {
 // power loss (checkpoints); `buffered` leaves that to the OS (VTK frames).
 enum class Durability { buffered, synced };
 
-// Called as the bytes go out (every 64 MiB and at the end): bytes written
-// so far, and in all.
-using WriteProgress = std::function<void(std::size_t written, std::size_t total)>;
+void write_file_atomically(const std::string& path, const std::string& bytes, Durability durability);
 
-void write_file_atomically(const std::string& path, const std::string& bytes, Durability durability,
-                           const WriteProgress& progress = {});
+// The same, written piece by piece (a checkpoint of gigabytes need not be
+// held whole in memory): PATH.tmp until commit() renames it over PATH; a
+// file never committed is removed. Throws std::runtime_error naming the
+// file when the system refuses.
+class AtomicFile {
+ public:
+  explicit AtomicFile(const std::string& path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  void write(const void* data, std::size_t n);
+  std::size_t written() const { return written_; }
+  void commit(Durability durability);
+
+ private:
+  std::string path_, tmp_;
+  int fd_ = -1;
+  std::size_t written_ = 0;
+};
 
 }  // namespace winnow

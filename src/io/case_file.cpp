@@ -220,16 +220,15 @@ void read_checkpoint_particles(TableReader& r, DemCase& c) {
   const std::filesystem::path path = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : case_dir / file;
   const bool velocities = r.boolean("keep_velocities", true);
   r.finish();
-  DemState state;
+  HostParticles p;
   try {
-    state = read_checkpoint(path.string());
+    p = read_checkpoint_spheres(path.string());
   } catch (const std::exception& e) {
     r.fail("checkpoint", fmt::format("{} (a checkpoint is written at the end of a `winnow dem` run; the case's "
                                      "README says which run makes this one)",
                                      e.what()));
   }
-  const HostParticles& p = state.particles;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (std::size_t i = 0; i < p.pos.size(); ++i) {
     const int mat = p.material[i];
     if (mat < 0 || std::size_t(mat) >= c.materials.size())
       r.fail("checkpoint", fmt::format("{} uses material #{} (counting from 0), but this case defines {} materials; "

@@ -3,12 +3,14 @@
 #include "io/atomic_file.hpp"
 #include "io/memory_usage.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <chrono>
 #include <cstring>
 #include <fmt/format.h>
 #include <map>
+#include <set>
 #include <memory>
 
 namespace winnow {
@@ -20,46 +22,62 @@ constexpr std::size_t tag_bytes = 16;
 
 // Little-endian layout is the machine's own (x86-64 and CUDA hosts); the
 // reader checks the magic, which a big-endian writer would not match.
+// FNV-1a, 64 bit, continued over more bytes (the checkpoint's checksum).
+std::uint64_t fnv1a64_update(std::uint64_t h, const unsigned char* data, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= data[i];
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+constexpr std::uint64_t fnv1a64_start = 14695981039346656037ull;
+
 class Writer {
  public:
-  // Records a section; its bytes are copied by finish(), so `v` must live
-  // until then.
+  // Records a section; its bytes are written by write_to(), so `v` must
+  // live until then.
   template <class T>
   void section(const char* tag, const std::vector<T>& v) {
     pending_.push_back({tag, sizeof(T), v.size(), v.data()});
   }
-  // A temporary is kept here until finish().
+  // A temporary is kept here until write_to().
   template <class T>
   void section(const char* tag, std::vector<T>&& v) {
     auto kept = std::make_shared<std::vector<T>>(std::move(v));
     kept_.push_back(kept);
     section(tag, *kept);
   }
-  // The file's bytes: the header (magic, version, section count), each
-  // section (tag, element size, count, data), the checksum. Allocated once:
-  // a checkpoint of a large bed is gigabytes, and growing it by doubling
-  // would copy and fault in its pages several times.
-  std::string finish() const {
+  std::size_t bytes() const {
     std::size_t total = sizeof magic + 2 * sizeof(std::uint32_t) + sizeof(std::uint64_t);
     for (const Pending& p : pending_) total += tag_bytes + 2 * sizeof(std::uint64_t) + p.size * p.count;
-    std::string out;
-    out.reserve(total);
+    return total;
+  }
+  // The file: the header (magic, version, section count), each section
+  // (tag, element size, count, data), the checksum; streamed, so that a
+  // checkpoint of gigabytes is not held twice in memory. `progress` is
+  // called with the bytes written so far.
+  template <class F>
+  void write_to(AtomicFile& f, F&& progress) {
     const std::uint32_t version = checkpoint_format_version, sections = std::uint32_t(pending_.size());
-    append(out, magic, sizeof magic);
-    append(out, &version, sizeof version);
-    append(out, &sections, sizeof sections);
+    put(f, magic, sizeof magic);
+    put(f, &version, sizeof version);
+    put(f, &sections, sizeof sections);
+    constexpr std::size_t chunk = std::size_t(64) << 20;
     for (const Pending& p : pending_) {
       char t[tag_bytes] = {};  // NUL-padded; tags are at most 15 characters
       std::memcpy(t, p.tag, strnlen(p.tag, tag_bytes - 1));
-      append(out, t, tag_bytes);
+      put(f, t, tag_bytes);
       const std::uint64_t size = p.size, count = p.count;
-      append(out, &size, sizeof size);
-      append(out, &count, sizeof count);
-      append(out, p.data, p.size * p.count);
+      put(f, &size, sizeof size);
+      put(f, &count, sizeof count);
+      const auto* data = static_cast<const unsigned char*>(p.data);
+      for (std::size_t at = 0, n = p.size * p.count; at < n; at += chunk) {
+        put(f, data + at, std::min(chunk, n - at));
+        progress(f.written());
+      }
     }
-    const std::uint64_t sum = fnv1a64(reinterpret_cast<const unsigned char*>(out.data()), out.size());
-    append(out, &sum, sizeof sum);
-    return out;
+    const std::uint64_t sum = hash_;
+    f.write(&sum, sizeof sum);
   }
 
  private:
@@ -68,51 +86,35 @@ class Writer {
     std::size_t size, count;
     const void* data;
   };
-  static void append(std::string& out, const void* p, std::size_t n) { out.append(static_cast<const char*>(p), n); }
+  void put(AtomicFile& f, const void* p, std::size_t n) {
+    f.write(p, n);
+    hash_ = fnv1a64_update(hash_, static_cast<const unsigned char*>(p), n);
+  }
   std::vector<Pending> pending_;
   std::vector<std::shared_ptr<const void>> kept_;
+  std::uint64_t hash_ = fnv1a64_start;
 };
 
-struct Section {
-  std::uint64_t element_size, count;
-  const unsigned char* data;
-};
-
+// Reads a checkpoint section by section, checking the checksum as it goes;
+// keeps the sections `keep` names (all when it is empty), so that a reader
+// of the particles alone does not hold the contact history.
 class Reader {
  public:
-  Reader(std::string path, std::string bytes) : path_(std::move(path)), bytes_(std::move(bytes)) {}
+  Reader(std::string path, std::set<std::string> keep = {}) : path_(std::move(path)), keep_(std::move(keep)) {}
 
   void parse() {
-    const std::size_t header = sizeof magic + 8, trailer = 8;
-    if (bytes_.size() < header + trailer || std::memcmp(bytes_.data(), magic, sizeof magic) != 0)
-      fail("not a Winnow checkpoint (no WINNOWCK header)");
-    std::uint32_t version, sections;
-    std::memcpy(&version, bytes_.data() + 8, 4);
-    std::memcpy(&sections, bytes_.data() + 12, 4);
-    if (version != checkpoint_format_version)
-      fail(fmt::format("format version {}; this Winnow reads version {}", version, checkpoint_format_version));
-    std::uint64_t stored;
-    std::memcpy(&stored, bytes_.data() + bytes_.size() - trailer, trailer);
-    const auto* base = reinterpret_cast<const unsigned char*>(bytes_.data());
-    const std::size_t end = bytes_.size() - trailer;
-    std::size_t at = header;
-    for (std::uint32_t s = 0; s < sections; ++s) {
-      if (end - at < tag_bytes + 16) fail(truncated(s));
-      std::string tag(bytes_.data() + at, strnlen(bytes_.data() + at, tag_bytes));
-      Section sec;
-      std::memcpy(&sec.element_size, base + at + tag_bytes, 8);
-      std::memcpy(&sec.count, base + at + tag_bytes + 8, 8);
-      at += tag_bytes + 16;
-      if (sec.element_size == 0 || sec.element_size > 256 || sec.count > (end - at) / sec.element_size)
-        fail(truncated(s));
-      sec.data = base + at;
-      at += sec.element_size * sec.count;
-      if (!sections_.emplace(tag, sec).second) fail(fmt::format("section '{}' appears twice", tag));
+    std::FILE* f = std::fopen(path_.c_str(), "rb");
+    if (!f) throw CheckpointError(fmt::format("cannot restart from {}: {}", path_, std::strerror(errno)));
+    try {
+      parse(f);
+    } catch (...) {
+      std::fclose(f);
+      throw;
     }
-    if (at != end) fail(fmt::format("{} unexpected bytes after the last section", end - at));
-    if (fnv1a64(base, end) != stored) fail("checksum mismatch: the file is corrupt");
+    std::fclose(f);
   }
 
+  // The section's values (moved out: each is taken once).
   template <class T>
   std::vector<T> get(const char* tag) {
     auto it = sections_.find(tag);
@@ -121,7 +123,8 @@ class Reader {
     if (s.element_size != sizeof(T))
       fail(fmt::format("section '{}' holds {}-byte values, expected {}", tag, s.element_size, sizeof(T)));
     std::vector<T> v(s.count);
-    std::memcpy(v.data(), s.data, s.count * sizeof(T));
+    std::memcpy(v.data(), s.data.data(), s.count * sizeof(T));
+    sections_.erase(it);
     return v;
   }
 
@@ -132,25 +135,78 @@ class Reader {
   }
 
  private:
+  struct Section {
+    std::uint64_t element_size = 0, count = 0;
+    std::vector<unsigned char> data;
+  };
+
+  // Reads n bytes (into `to`, or hashed and dropped when it is null).
+  bool take(std::FILE* f, unsigned char* to, std::size_t n) {
+    unsigned char scratch[1 << 16];
+    while (n > 0) {
+      const std::size_t want = to ? n : std::min(n, sizeof scratch);
+      unsigned char* into = to ? to : scratch;
+      if (std::fread(into, 1, want, f) != want) return false;
+      hash_ = fnv1a64_update(hash_, into, want);
+      if (to) to += want;
+      n -= want;
+    }
+    return true;
+  }
+
+  void parse(std::FILE* f) {
+    std::fseek(f, 0, SEEK_END);
+    file_bytes_ = std::size_t(std::ftell(f));
+    std::fseek(f, 0, SEEK_SET);
+    const std::size_t header = sizeof magic + 8, trailer = 8;
+    unsigned char head[sizeof magic + 8];
+    if (file_bytes_ < header + trailer || !take(f, head, header) || std::memcmp(head, magic, sizeof magic) != 0)
+      fail("not a Winnow checkpoint (no WINNOWCK header)");
+    std::uint32_t version, sections;
+    std::memcpy(&version, head + 8, 4);
+    std::memcpy(&sections, head + 12, 4);
+    if (version != checkpoint_format_version)
+      fail(fmt::format("format version {}; this Winnow reads version {}", version, checkpoint_format_version));
+    const std::size_t end = file_bytes_ - trailer;
+    std::size_t at = header;
+    for (std::uint32_t s = 0; s < sections; ++s) {
+      unsigned char h[tag_bytes + 16];
+      if (end - at < tag_bytes + 16 || !take(f, h, sizeof h)) fail(truncated(s));
+      const std::string tag(reinterpret_cast<const char*>(h), strnlen(reinterpret_cast<const char*>(h), tag_bytes));
+      Section sec;
+      std::memcpy(&sec.element_size, h + tag_bytes, 8);
+      std::memcpy(&sec.count, h + tag_bytes + 8, 8);
+      at += tag_bytes + 16;
+      if (sec.element_size == 0 || sec.element_size > 256 || sec.count > (end - at) / sec.element_size)
+        fail(truncated(s));
+      const std::size_t n = sec.element_size * sec.count;
+      const bool kept = keep_.empty() || keep_.count(tag);
+      if (kept) sec.data.resize(n);
+      if (!take(f, kept ? sec.data.data() : nullptr, n)) fail(truncated(s));
+      at += n;
+      if (!seen_.insert(tag).second) fail(fmt::format("section '{}' appears twice", tag));
+      if (kept) sections_.emplace(tag, std::move(sec));
+    }
+    if (at != end) fail(fmt::format("{} unexpected bytes after the last section", end - at));
+    const std::uint64_t computed = hash_;
+    std::uint64_t stored = 0;
+    if (std::fread(&stored, 1, trailer, f) != trailer) fail(truncated(sections));
+    if (computed != stored) fail("checksum mismatch: the file is corrupt");
+  }
+
   std::string truncated(std::uint32_t s) const {
-    return fmt::format("truncated or damaged in section {} ({} bytes in the file)", s + 1, bytes_.size());
+    return fmt::format("truncated or damaged in section {} ({} bytes in the file)", s + 1, file_bytes_);
   }
   std::string path_;
-  std::string bytes_;
+  std::set<std::string> keep_, seen_;
+  std::size_t file_bytes_ = 0;
+  std::uint64_t hash_ = fnv1a64_start;
   std::map<std::string, Section> sections_;
 };
 
-
 }  // namespace
 
-std::uint64_t fnv1a64(const unsigned char* data, std::size_t n) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= data[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
+std::uint64_t fnv1a64(const unsigned char* data, std::size_t n) { return fnv1a64_update(fnv1a64_start, data, n); }
 
 static_assert(sizeof(MeshContactSlot) == 80, "docs/checkpoint-format.md documents an 80-byte mesh slot");
 
@@ -161,7 +217,6 @@ class WriteReport {
  public:
   WriteReport(std::FILE* log, const std::string& path) : log_(log), path_(path), start_(now()), last_(start_) {}
   void encoded(std::size_t bytes) {
-    encoded_ = now();
     on_ = log_ && bytes > (std::size_t(256) << 20);
     if (on_) std::fprintf(log_, "checkpoint: writing %s to %s\n", format_bytes(double(bytes)).c_str(), path_.c_str());
   }
@@ -175,8 +230,8 @@ class WriteReport {
   void finished(std::size_t bytes) const {
     if (!on_) return;
     const double t = now() - start_;
-    std::fprintf(log_, "checkpoint: %s in %.1f s (%.0f MB/s; encoding %.1f s, writing and syncing %.1f s)\n",
-                 format_bytes(double(bytes)).c_str(), t, 1e-6 * double(bytes) / t, encoded_ - start_, now() - encoded_);
+    std::fprintf(log_, "checkpoint: %s in %.1f s (%.0f MB/s, synced to disk)\n", format_bytes(double(bytes)).c_str(), t,
+                 1e-6 * double(bytes) / t);
     std::fflush(log_);
   }
 
@@ -186,7 +241,7 @@ class WriteReport {
   }
   std::FILE* log_;
   std::string path_;
-  double start_, last_, encoded_ = 0.0;
+  double start_, last_;
   bool on_ = false;
 };
 
@@ -238,21 +293,31 @@ void write_checkpoint(const std::string& path, const DemState& s, std::FILE* log
     w.section("f.drag_k", s.fluid.drag_coefficient);
     w.section("f.void_frac", s.fluid.void_fraction);
   }
-  const std::string bytes = w.finish();
-  report.encoded(bytes.size());
-  write_file_atomically(path, bytes, Durability::synced,
-                        [&](std::size_t done, std::size_t total) { report.written(done, total); });
-  report.finished(bytes.size());
+  const std::size_t bytes = w.bytes();
+  report.encoded(bytes);
+  AtomicFile f(path);
+  w.write_to(f, [&](std::size_t done) { report.written(done, bytes); });
+  f.commit(Durability::synced);
+  report.finished(bytes);
+}
+
+HostParticles read_checkpoint_spheres(const std::string& path) {
+  Reader r(path, {"p.pos", "p.vel", "p.omega", "p.radius", "p.material", "p.id"});
+  r.parse();
+  HostParticles p;
+  p.pos = r.get<Vec3>("p.pos");
+  p.vel = r.get<Vec3>("p.vel");
+  p.omega = r.get<Vec3>("p.omega");
+  p.radius = r.get<double>("p.radius");
+  p.material = r.get<int>("p.material");
+  p.id = r.get<std::int64_t>("p.id");
+  for (std::size_t len : {p.vel.size(), p.omega.size(), p.radius.size(), p.material.size(), p.id.size()})
+    if (len != p.pos.size()) r.fail("the particle sections differ in length");
+  return p;
 }
 
 DemState read_checkpoint(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw CheckpointError(fmt::format("cannot restart from {}: {}", path, std::strerror(errno)));
-  std::string bytes;
-  char buf[1 << 16];
-  for (std::size_t got; (got = std::fread(buf, 1, sizeof buf, f)) > 0;) bytes.append(buf, got);
-  std::fclose(f);
-  Reader r(path, std::move(bytes));
+  Reader r(path);
   r.parse();
   DemState s;
   const std::vector<double> mf = r.get<double>("meta.f64");

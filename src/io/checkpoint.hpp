@@ -22,6 +22,10 @@ class CheckpointError : public std::runtime_error {
 // progress line every 2 s, then its size, time and rate).
 void write_checkpoint(const std::string& path, const DemState& state, std::FILE* log = nullptr);
 DemState read_checkpoint(const std::string& path);
+// Only the spheres' positions, velocities, spins, radii, materials and ids
+// (the checksum still covers the whole file): what a case that starts from
+// a settled bed needs, without its contact history in memory.
+HostParticles read_checkpoint_spheres(const std::string& path);
 
 // FNV-1a, 64 bit, over a byte range (the checkpoint's checksum).
 std::uint64_t fnv1a64(const unsigned char* data, std::size_t n);
