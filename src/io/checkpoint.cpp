@@ -301,10 +301,12 @@ void write_checkpoint(const std::string& path, const DemState& s, std::FILE* log
   report.finished(bytes);
 }
 
-HostParticles read_checkpoint_spheres(const std::string& path) {
-  Reader r(path, {"p.pos", "p.vel", "p.omega", "p.radius", "p.material", "p.id"});
-  r.parse();
-  HostParticles p;
+namespace {
+
+// The sections a sphere is made of (what read_checkpoint_spheres keeps).
+const std::set<std::string> kSphereSections = {"p.pos", "p.vel", "p.omega", "p.radius", "p.material", "p.id"};
+
+void read_spheres(Reader& r, HostParticles& p) {
   p.pos = r.get<Vec3>("p.pos");
   p.vel = r.get<Vec3>("p.vel");
   p.omega = r.get<Vec3>("p.omega");
@@ -313,6 +315,15 @@ HostParticles read_checkpoint_spheres(const std::string& path) {
   p.id = r.get<std::int64_t>("p.id");
   for (std::size_t len : {p.vel.size(), p.omega.size(), p.radius.size(), p.material.size(), p.id.size()})
     if (len != p.pos.size()) r.fail("the particle sections differ in length");
+}
+
+}  // namespace
+
+HostParticles read_checkpoint_spheres(const std::string& path) {
+  Reader r(path, kSphereSections);
+  r.parse();
+  HostParticles p;
+  read_spheres(r, p);
   return p;
 }
 
@@ -330,20 +341,14 @@ DemState read_checkpoint(const std::string& path) {
   s.walls.n_walls = int(mi[2]);
   s.next_id = mi[3];
   HostParticles& p = s.particles;
-  p.pos = r.get<Vec3>("p.pos");
-  p.vel = r.get<Vec3>("p.vel");
-  p.omega = r.get<Vec3>("p.omega");
+  read_spheres(r, p);
   p.force = r.get<Vec3>("p.force");
   p.torque = r.get<Vec3>("p.torque");
   p.ext_force = r.get<Vec3>("p.ext_force");
   p.ext_torque = r.get<Vec3>("p.ext_torque");
-  p.radius = r.get<double>("p.radius");
   p.mass = r.get<double>("p.mass");
-  p.material = r.get<int>("p.material");
-  p.id = r.get<std::int64_t>("p.id");
   const std::size_t n = p.size();
-  for (std::size_t len : {p.vel.size(), p.omega.size(), p.force.size(), p.torque.size(), p.ext_force.size(),
-                          p.ext_torque.size(), p.radius.size(), p.mass.size(), p.material.size(), p.id.size()})
+  for (std::size_t len : {p.force.size(), p.torque.size(), p.ext_force.size(), p.ext_torque.size(), p.mass.size()})
     if (len != n) r.fail("the particle sections differ in length");
   NeighborListState& l = s.list;
   l.pos_at_build = r.get<Vec3>("nl.pos_at_build");
