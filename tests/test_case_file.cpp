@@ -377,6 +377,36 @@ type = "periodic"
   const std::string dt = cfd_error(replace(cfd, "time_step = 1e-4", "time_step = -1"));
   EXPECT_NE(dt.find("[cfd] time_step"), std::string::npos) << dt;
   EXPECT_NE(cfd_error(valid_case).find("no [cfd] table"), std::string::npos);
+  // A CFD step that makes the run endless, or no step at all (issue 16).
+  const std::string tiny = cfd_error(replace(cfd, "time_step = 1e-4", "time_step = 1e-300"));
+  EXPECT_NE(tiny.find("[cfd] time_step: end_time 0.01 s at a time step of 1e-300 s is 1e+298 steps"),
+            std::string::npos)
+      << tiny;
+  const std::string huge = cfd_error(replace(cfd, "time_step = 1e-4", "time_step = 1.0"));
+  EXPECT_NE(huge.find("longer than end_time 0.01 s: the run would take no step"), std::string::npos) << huge;
+}
+
+// Steps that overflow the step count or never happen are refused before
+// the run, naming the key that set the step (issue 16: a run of 1e-300 s
+// steps printed -9223372036854775808 steps and ended "done: 0 steps").
+TEST(CaseFile, EndlessOrEmptyRunsAreRefusedWithTheStepTheyImply) {
+  const std::string given = error_of(replace(valid_case, "end_time = 0.01", "end_time = 0.01\ntime_step = 1e-300"));
+  EXPECT_NE(given.find("case.toml:3:"), std::string::npos) << given;
+  EXPECT_NE(given.find("[simulation] time_step: end_time 0.01 s at a time step of 1e-300 s is 1e+298 steps"),
+            std::string::npos)
+      << given;
+  // The automatic step from absurd particles or materials: the message
+  // says what sets it.
+  const std::string small = error_of(replace(valid_case, "radius = 0.002", "radius = 1e-300"));
+  EXPECT_NE(small.find("[simulation]: end_time 0.01 s at a time step of"), std::string::npos) << small;
+  EXPECT_NE(small.find("Rayleigh time"), std::string::npos) << small;
+  EXPECT_NE(small.find("radius or diameter"), std::string::npos) << small;
+  const std::string stiff = error_of(replace(valid_case, "young_modulus = 1e7", "young_modulus = 1e300"));
+  EXPECT_NE(stiff.find("would never finish"), std::string::npos) << stiff;
+  const std::string soft = error_of(replace(valid_case, "young_modulus = 1e7", "young_modulus = 1e-300"));
+  EXPECT_NE(soft.find("longer than end_time 0.01 s: the run would take no step"), std::string::npos) << soft;
+  EXPECT_NE(soft.find("young_modulus"), std::string::npos) << soft;
+  EXPECT_EQ(error_of(valid_case), "");
 }
 
 // [[particles]] checkpoint: a settled bed's spheres start a new case (at
@@ -424,4 +454,17 @@ TEST(CaseFile, ParticlesFromACheckpointKeepPositionsSizesAndMaterials) {
   const std::string material = error_of(text);
   EXPECT_NE(material.find("material #3"), std::string::npos) << material;
   EXPECT_NE(error_of(text + "radius = 0.002\n").find("radius"), std::string::npos);  // not with checkpoint
+}
+
+// A misspelled key: the missing required key names the key that was
+// probably meant, and the unknown key the known one it resembles (issue 16).
+TEST(CaseFile, MisspelledKeysNameTheKeyTheyResemble) {
+  const std::string required = error_of(replace(valid_case, "density = 2500.0", "densty = 2500.0"));
+  EXPECT_NE(required.find("missing required key 'density' (is 'densty' at"), std::string::npos) << required;
+  EXPECT_NE(required.find("meant to be 'density'?)"), std::string::npos) << required;
+  const std::string optional = error_of(replace(valid_case, "friction = 0.3", "friction = 0.3\nroling_friction = 0.1"));
+  EXPECT_NE(optional.find("unknown key 'roling_friction' (did you mean 'rolling_friction'?"), std::string::npos)
+      << optional;
+  const std::string unlike = error_of(std::string(valid_case) + "colour = \"red\"\n");
+  EXPECT_NE(unlike.find("unknown key 'colour' (see docs/case-file.md"), std::string::npos) << unlike;
 }

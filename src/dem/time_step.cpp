@@ -19,6 +19,17 @@ double smallest_rayleigh_time(const HostParticles& p, const std::vector<Material
   return t;
 }
 
+std::string step_count_problem(double end_time, double dt) {
+  const double steps = end_time / dt;
+  if (!(steps <= max_step_count))
+    return fmt::format("end_time {:g} s at a time step of {:.3g} s is {:.3g} steps; more than {:.0e} would never finish",
+                       end_time, dt, steps, max_step_count);
+  if (!(steps >= 1.0 - 1e-9))
+    return fmt::format("the time step {:.3g} s is longer than end_time {:g} s: the run would take no step", dt,
+                       end_time);
+  return "";
+}
+
 double choose_time_step(double user_dt, double fraction, double t_rayleigh) {
   if (user_dt <= 0.0) return fraction * t_rayleigh;
   if (user_dt > t_rayleigh)

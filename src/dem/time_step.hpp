@@ -21,4 +21,13 @@ double smallest_rayleigh_time(const HostParticles& p, const std::vector<Material
 // std::invalid_argument naming both numbers if the user's step exceeds T_R.
 double choose_time_step(double user_dt, double fraction, double t_rayleigh);
 
+// Runs longer than this many steps are refused: they would never finish
+// (10^12 DEM steps of a single sphere take weeks), and a count beyond what
+// a long holds would wrap.
+constexpr double max_step_count = 1e12;
+
+// Why running to `end_time` at steps of `dt` cannot work ("" if it can):
+// more than max_step_count steps, or not even one.
+std::string step_count_problem(double end_time, double dt);
+
 }  // namespace winnow

@@ -521,6 +521,22 @@ void read_link(TableReader& top, DemCase& c) {
 
 }  // namespace
 
+// A run of no step, or of more than any run could finish, is refused before
+// it starts, naming the key that sets the step, or what sets the automatic
+// one.
+static void check_step_count(const toml::table& root, const DemCase& c, double user_dt, double fraction) {
+  const std::string problem = step_count_problem(c.end_time, c.settings.time_step);
+  if (problem.empty()) return;
+  const toml::node* n = user_dt > 0.0 ? root["simulation"]["time_step"].node() : root["simulation"].node();
+  const auto& b = n->source().begin;
+  if (user_dt > 0.0)
+    throw CaseError(fmt::format("{}:{}:{}: [simulation] time_step: {}", c.file, b.line, b.column, problem));
+  throw CaseError(fmt::format("{}:{}:{}: [simulation]: {} (the automatic step is {:g} x the Rayleigh time {:.3g} s "
+                              "of the smallest sphere: check the particles' radius or diameter and the materials' "
+                              "young_modulus and density)",
+                              c.file, b.line, b.column, problem, fraction, c.rayleigh_time));
+}
+
 DemCase read_dem_case(const std::string& path) {
   DemCase c;
   c.file = path;
@@ -570,6 +586,7 @@ DemCase read_dem_case(const std::string& path) {
     const auto& b = n->source().begin;
     throw CaseError(fmt::format("{}:{}:{}: [simulation] time_step: {}", path, b.line, b.column, e.what()));
   }
+  check_step_count(root, c, user_dt, fraction);
   return c;
 }
 

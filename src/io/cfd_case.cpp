@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 
+#include "dem/time_step.hpp"
 #include "io/toml_reader.hpp"
 
 namespace winnow {
@@ -175,6 +176,8 @@ CfdCase read_cfd_case(const std::string& path) {
     c.fluid.gravity = {a[0].value_or(0.0), a[1].value_or(0.0), a[2].value_or(-9.81)};
   }
   c.end_time = (*sim)["end_time"].value_or(0.0);
+  if (const std::string problem = step_count_problem(c.end_time, c.solver.time_step); !problem.empty())
+    r.fail("time_step", problem);
   const std::filesystem::path dir = std::filesystem::path(path).parent_path();
   std::string out = "results";
   if (const toml::table* o = top.table("output")) {

@@ -82,11 +82,12 @@ std::vector<double> flat(const std::vector<T>& v) {
   return std::vector<double>(p, p + v.size() * sizeof(T) / sizeof(double));
 }
 
-std::vector<Vec3> vectors(const std::vector<double>& v) {
-  std::vector<Vec3> out(v.size() / 3);
-  for (std::size_t c = 0; c < out.size(); ++c) out[c] = {v[3 * c], v[3 * c + 1], v[3 * c + 2]};
-  return out;
-}
+// The solver's vectors and tensors as the doubles the link carries, in
+// place (Vec3 and Mat3 are packed doubles): no copy of a field per step.
+static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Mat3) == 9 * sizeof(double), "packed doubles");
+const double* doubles(const std::vector<Vec3>& v) { return &v.front().x; }
+double* doubles(std::vector<Vec3>& v) { return &v.front().x; }
+const double* doubles(const std::vector<Mat3>& v) { return &v.front().m[0]; }
 
 class FluidFrames {
  public:
@@ -146,7 +147,8 @@ class CoupledRun {
   winnow_client* link_ = nullptr;
   std::unique_ptr<cfd::FlowSolver> solver_;
   std::size_t n_ = 0;
-  std::vector<double> eps_, source_, beta_, vp_;
+  std::vector<double> eps_, beta_;
+  std::vector<Vec3> source_, vp_;
   std::unique_ptr<FluidFrames> frames_;
   std::unique_ptr<MonitorLog> monitors_;
   double next_frame_ = INFINITY, end_time_ = 0.0;
@@ -178,9 +180,9 @@ CoupledRun::CoupledRun(const std::string& case_path, const CoupledRunOptions& o,
   solver_ = std::make_unique<cfd::FlowSolver>(cfd_.grid, cfd_.boundaries, cfd_.fluid, cfd_.solver);
   n_ = cfd_.grid.cells();
   eps_.assign(n_, 1.0);
-  source_.assign(3 * n_, 0.0);
+  source_.assign(n_, Vec3{});
   beta_.assign(n_, 0.0);
-  vp_.assign(3 * n_, 0.0);
+  vp_.assign(n_, Vec3{});
   connect(address);
 }
 
@@ -211,18 +213,19 @@ void CoupledRun::connect(const std::string& address) {
 void CoupledRun::exchange(long step) {
   double t = monotonic_seconds();
   const std::vector<Vec3> u = solver_->cell_velocity();
-  const std::vector<double> uf = flat(u), gu = flat(solver_->velocity_gradient()), gp = flat(solver_->pressure_gradient());
+  const std::vector<Mat3> gu = solver_->velocity_gradient();
+  const std::vector<Vec3> gp = solver_->pressure_gradient();
   times_.call = monotonic_seconds();
   times_.prepare = times_.call - t;
-  if (winnow_exchange(link_, step, cfd_.fluid.density, cfd_.fluid.viscosity, cfd_.solver.time_step, uf.data(),
-                      gu.data(), gp.data(), eps_.data(), source_.data(), beta_.data(), vp_.data()) != WINNOW_OK)
+  if (winnow_exchange(link_, step, cfd_.fluid.density, cfd_.fluid.viscosity, cfd_.solver.time_step, doubles(u),
+                      doubles(gu), doubles(gp), eps_.data(), doubles(source_), beta_.data(), doubles(vp_)) != WINNOW_OK)
     throw std::runtime_error(fmt::format("CFD step {}: {}", step, winnow_last_error(link_)));
   if (winnow_dem_summary(link_, summary_) != WINNOW_OK)
     throw std::runtime_error("the DEM server sent no summary (it must grant DEM_SUMMARY)");
   winnow_exchange_timings(link_, times_.exchange);
   t = monotonic_seconds();
   solver_->set_void_fraction(eps_);
-  solver_->set_particle_momentum(vectors(source_), beta_, u);
+  solver_->set_particle_momentum(source_, beta_, u);
   times_.apply = monotonic_seconds() - t;
   // The server's step is inside the wait; the rest of the wait is its
   // reading, decoding and encoding (dem_timing.csv has the detail).

@@ -1,6 +1,9 @@
 #include "io/toml_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 #include <fmt/format.h>
 
 namespace winnow {
@@ -40,6 +43,42 @@ void TableReader::fail_here(const std::string& message) const {
   throw CaseError(fmt::format("{}: {}: {}", location(table_.source()), where_, message));
 }
 
+namespace {
+
+// Levenshtein distance: how many letters to change, insert or drop.
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = up;
+    }
+  }
+  return row[b.size()];
+}
+
+// A misspelling: at most two letters off, and fewer than a third of the word.
+bool looks_like(const std::string& typed, const std::string& meant) {
+  const std::size_t d = edit_distance(typed, meant);
+  return d > 0 && d <= 2 && 3 * d < meant.size();
+}
+
+}  // namespace
+
+void TableReader::missing(const char* key) const {
+  for (auto&& [k, v] : table_) {
+    const std::string typed(k.str());
+    if (used_.count(typed) || !looks_like(typed, key)) continue;
+    fail_here(fmt::format("missing required key '{}' (is '{}' at {} meant to be '{}'?)", key, typed,
+                          location(v.source()), key));
+  }
+  fail_here(fmt::format("missing required key '{}'", key));
+}
+
 bool TableReader::has(const char* key) const { return table_.contains(key); }
 
 const toml::node* TableReader::node(const char* key) {
@@ -50,7 +89,7 @@ const toml::node* TableReader::node(const char* key) {
 double TableReader::number(const char* key, std::optional<double> fallback, const NumberCheck& check) {
   const toml::node* n = node(key);
   if (!n) {
-    if (!fallback) fail_here(fmt::format("missing required key '{}'", key));
+    if (!fallback) missing(key);
     return *fallback;
   }
   double x = 0.0;
@@ -71,7 +110,7 @@ double TableReader::number(const char* key, std::optional<double> fallback, cons
 long TableReader::integer(const char* key, std::optional<long> fallback, long min_value) {
   const toml::node* n = node(key);
   if (!n) {
-    if (!fallback) fail_here(fmt::format("missing required key '{}'", key));
+    if (!fallback) missing(key);
     return *fallback;
   }
   auto v = n->value_exact<int64_t>();
@@ -83,7 +122,7 @@ long TableReader::integer(const char* key, std::optional<long> fallback, long mi
 bool TableReader::boolean(const char* key, std::optional<bool> fallback) {
   const toml::node* n = node(key);
   if (!n) {
-    if (!fallback) fail_here(fmt::format("missing required key '{}'", key));
+    if (!fallback) missing(key);
     return *fallback;
   }
   auto v = n->value_exact<bool>();
@@ -94,7 +133,7 @@ bool TableReader::boolean(const char* key, std::optional<bool> fallback) {
 std::string TableReader::string(const char* key, std::optional<std::string> fallback) {
   const toml::node* n = node(key);
   if (!n) {
-    if (!fallback) fail_here(fmt::format("missing required key '{}'", key));
+    if (!fallback) missing(key);
     return *fallback;
   }
   auto v = n->value_exact<std::string>();
@@ -135,7 +174,7 @@ bool read_vec3(const toml::node& n, Vec3& out) {
 Vec3 TableReader::vec3(const char* key, std::optional<Vec3> fallback) {
   const toml::node* n = node(key);
   if (!n) {
-    if (!fallback) fail_here(fmt::format("missing required key '{}'", key));
+    if (!fallback) missing(key);
     return *fallback;
   }
   Vec3 v;
@@ -145,7 +184,7 @@ Vec3 TableReader::vec3(const char* key, std::optional<Vec3> fallback) {
 
 std::array<long, 3> TableReader::int3(const char* key, long min_value) {
   const toml::node* n = node(key);
-  if (!n) fail_here(fmt::format("missing required key '{}'", key));
+  if (!n) missing(key);
   const toml::array* a = n->as_array();
   if (!a || a->size() != 3) fail(key, "must be an array of three integers, e.g. [10, 10, 20]");
   std::array<long, 3> out{};
@@ -160,7 +199,7 @@ std::array<long, 3> TableReader::int3(const char* key, long min_value) {
 
 std::vector<Vec3> TableReader::vec3_list(const char* key) {
   const toml::node* n = node(key);
-  if (!n) fail_here(fmt::format("missing required key '{}'", key));
+  if (!n) missing(key);
   const toml::array* a = n->as_array();
   if (!a) fail(key, "must be an array of [x, y, z] arrays");
   std::vector<Vec3> out;
@@ -175,7 +214,7 @@ std::vector<Vec3> TableReader::vec3_list(const char* key) {
 
 std::vector<std::string> TableReader::string_list(const char* key) {
   const toml::node* n = node(key);
-  if (!n) fail_here(fmt::format("missing required key '{}'", key));
+  if (!n) missing(key);
   const toml::array* a = n->as_array();
   if (!a) fail(key, "must be an array of strings");
   std::vector<std::string> out;
@@ -189,7 +228,7 @@ std::vector<std::string> TableReader::string_list(const char* key) {
 
 std::vector<double> TableReader::number_list(const char* key) {
   const toml::node* n = node(key);
-  if (!n) fail_here(fmt::format("missing required key '{}'", key));
+  if (!n) missing(key);
   const toml::array* a = n->as_array();
   if (!a) fail(key, "must be an array of numbers");
   std::vector<double> out;
@@ -225,8 +264,10 @@ void TableReader::finish() const {
   for (auto&& [k, v] : table_) {
     const std::string key(k.str());
     if (used_.count(key)) continue;
-    throw CaseError(fmt::format("{}: {}: unknown key '{}' (see docs/case-file.md for the keys this table takes)",
-                                location(v.source()), where_, key));
+    std::string hint = " (see docs/case-file.md for the keys this table takes)";
+    for (const std::string& known : used_)
+      if (looks_like(key, known)) hint = fmt::format(" (did you mean '{}'? see docs/case-file.md)", known);
+    throw CaseError(fmt::format("{}: {}: unknown key '{}'{}", location(v.source()), where_, key, hint));
   }
 }
 

@@ -51,6 +51,9 @@ class TableReader {
   void finish() const;
   [[noreturn]] void fail(const char* key, const std::string& message) const;
   [[noreturn]] void fail_here(const std::string& message) const;
+  // "missing required key", naming a key of the table that looks like a
+  // misspelling of it.
+  [[noreturn]] void missing(const char* key) const;
   const std::string& file() const { return file_; }
   const std::string& where() const { return where_; }
 
