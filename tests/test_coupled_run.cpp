@@ -136,3 +136,39 @@ TEST(CoupledRun, InterruptStopsBothSidesWithACheckpoint) {
   fs::remove_all(dir);
   fs::remove(log);
 }
+
+// [link] listen: `winnow run` uses a loopback address and refuses anything
+// else, naming the key, before it starts the server (issue 16: it ignored
+// the key, even "http://x").
+TEST(CoupledRun, ListenAddressIsHonouredOnLoopbackAndRefusedOtherwise) {
+  const fs::path dir = fs::temp_directory_path() / ("winnow_run_listen_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string base = read_text(std::string(WINNOW_SOURCE_DIR) + "/cases/bubbling_bed/case.toml");
+  auto run_with = [&](const std::string& listen) {
+    const fs::path c = dir / "case.toml";
+    std::ofstream(c) << base << "\n[link]\nlisten = \"" << listen << "\"\n";
+    winnow::CoupledRunOptions o;
+    o.output_directory = (dir / "out").string();
+    o.end_time = 0.0004;  // 2 CFD steps
+    o.winnow_binary = WINNOW_BINARY;
+    o.plots = false;
+    std::FILE* log = std::tmpfile();
+    std::string error;
+    try {
+      winnow::run_coupled_case(c.string(), o, log);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    std::fclose(log);
+    return error;
+  };
+  const std::string bad = run_with("http://x");
+  EXPECT_NE(bad.find("[link] listen"), std::string::npos) << bad;
+  const std::string wide = run_with("tcp://0.0.0.0:0");
+  EXPECT_NE(wide.find("reaches beyond this machine"), std::string::npos) << wide;
+  EXPECT_EQ(run_with("unix:" + (dir / "dem.sock").string()), "");
+  EXPECT_NE(read_text(dir / "out/dem_server.log").find("listening on unix:"), std::string::npos)
+      << read_text(dir / "out/dem_server.log");
+  fs::remove_all(dir);
+}

@@ -27,6 +27,7 @@
 #include "io/coupled_timing.hpp"
 #include "io/timing_report.hpp"
 #include "io/vtk_writer.hpp"
+#include "protocol/transport.h"
 #include "winnow/client.h"
 
 namespace winnow {
@@ -61,6 +62,22 @@ std::string self_executable() {
   const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec) throw std::runtime_error("cannot find the winnow executable (/proc/self/exe); pass it explicitly");
   return p.string();
+}
+
+// Where the DEM server listens: the case's [link] listen when it is a
+// loopback address (both sides run on this machine), refused otherwise.
+std::string server_listen_address(const DemCase& c) {
+  winnow_address a{};
+  winnow_wire_error err{};
+  if (winnow_parse_address(c.link.listen.c_str(), &a, &err) != WINNOW_OK)
+    throw std::runtime_error(fmt::format("{}: [link] listen: {}", c.file, err.text));
+  if (!winnow_address_is_loopback(&a))
+    throw std::runtime_error(fmt::format(
+        "{}: [link] listen: \"{}\" reaches beyond this machine, but `winnow run` joins its two sides on this "
+        "machine: use a loopback address (tcp://127.0.0.1:PORT, tcp://[::1]:PORT, unix:PATH; port 0 picks a free "
+        "one), or leave the key out. To couple a CFD code on another machine, run `winnow dem serve`",
+        c.file, c.link.listen));
+  return c.link.listen;
 }
 
 // Centres and volumes of the solver's cells, in its index order.
@@ -172,7 +189,7 @@ CoupledRun::CoupledRun(const std::string& case_path, const CoupledRunOptions& o,
   std::filesystem::remove(address_file);
   if (const char* problem = gpu_sharing_problem(); *problem) std::fprintf(log_, "warning: %s\n", problem);
   server_ = std::make_unique<ServerProcess>(
-      std::vector<std::string>{binary, "dem", "serve", case_path, "--listen", "tcp://127.0.0.1:0", "--address-file",
+      std::vector<std::string>{binary, "dem", "serve", case_path, "--listen", server_listen_address(dem_), "--address-file",
                                address_file, "-o", dir_, "--end-time", fmt::format("{:.17g}", 2.0 * end_time_ + 1.0),
                                "--progress-end-time", fmt::format("{:.17g}", end_time_)},
       (std::filesystem::path(dir_) / "dem_server.log").string());
