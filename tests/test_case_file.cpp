@@ -167,8 +167,15 @@ TEST(CaseFile, ReadsCylinderWalls) {
   EXPECT_NE(err.find("side: unknown value \"out\""), std::string::npos) << err;
 }
 
+// valid_case with a floor (a plane across y) in place of its box: walls
+// may not cross a periodic axis.
+std::string with_floor_across_y() {
+  return replace(valid_case, "type = \"box\"\nmaterial = \"glass\"\nmin = [0.0, 0.0, 0.0]\nmax = [0.1, 0.1, 0.1]",
+                 "type = \"plane\"\nmaterial = \"glass\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 1.0, 0.0]");
+}
+
 TEST(CaseFile, ReadsPeriodicDomain) {
-  std::string text = valid_case;
+  std::string text = with_floor_across_y();
   text += "[domain]\nperiodic = [\"x\", \"z\"]\nmin = [0.0, 0.0, 0.0]\nmax = [0.1, 0.1, 0.2]\n";
   const DemCase c = read_dem_case(write_case(text));
   EXPECT_TRUE(c.settings.periodic.periodic[0]);
@@ -467,4 +474,16 @@ TEST(CaseFile, MisspelledKeysNameTheKeyTheyResemble) {
       << optional;
   const std::string unlike = error_of(std::string(valid_case) + "colour = \"red\"\n");
   EXPECT_NE(unlike.find("unknown key 'colour' (see docs/case-file.md"), std::string::npos) << unlike;
+}
+
+// The docs forbid walls across a periodic axis; they are refused naming the
+// wall and the axis (issue 16: a box in an x-periodic domain ran silently).
+TEST(CaseFile, WallsAcrossAPeriodicAxisAreRefused) {
+  const std::string domain = "[domain]\nperiodic = [\"x\"]\nmin = [0.0, 0.0, 0.0]\nmax = [0.1, 0.1, 0.1]\n";
+  const std::string box = error_of(std::string(valid_case) + domain);
+  EXPECT_NE(box.find("[[wall]] #1 type: this box crosses the periodic x axis"), std::string::npos) << box;
+  EXPECT_EQ(error_of(with_floor_across_y() + domain), "");  // a floor along the axis is fine
+  const std::string tilted = error_of(replace(with_floor_across_y(), "normal = [0.0, 1.0, 0.0]",
+                                              "normal = [0.1, 1.0, 0.0]") + domain);
+  EXPECT_NE(tilted.find("this plane crosses the periodic x axis"), std::string::npos) << tilted;
 }

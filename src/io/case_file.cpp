@@ -86,6 +86,29 @@ void read_rotation(TableReader& r, RigidMotion& motion, Vec3 default_pivot) {
   motion.pivot = r.vec3("pivot", default_pivot);
 }
 
+// docs/case-file.md, [domain]: no wall across a periodic axis. An infinite
+// plane whose normal has a component along the axis, a box (its planes),
+// or an infinite cylinder not along the axis would meet a sphere and its
+// image across the period.
+void refuse_walls_across_periodic_axes(TableReader& r, const DemCase& c, std::size_t first_wall,
+                                       const std::string& type) {
+  const PeriodicBox& box = c.settings.periodic;
+  for (std::size_t k = first_wall; k < c.walls.size(); ++k) {
+    const Wall& w = c.walls[k];
+    const double n[3] = {w.normal.x, w.normal.y, w.normal.z};
+    for (int d = 0; d < 3; ++d) {
+      if (!box.periodic[d]) continue;
+      const bool plane_across = w.kind == WallKind::plane && std::fabs(n[d]) > 1e-12;
+      const bool cylinder_across = w.kind == WallKind::cylinder && w.half_length == 0.0 && std::fabs(n[d]) < 1.0 - 1e-12;
+      if (plane_across || cylinder_across)
+        r.fail("type", fmt::format("this {} crosses the periodic {} axis ([domain] periodic): a sphere would meet "
+                                   "the wall and its own image across the period. Remove the wall, or the axis "
+                                   "from [domain] periodic",
+                                   type, "xyz"[d]));
+    }
+  }
+}
+
 void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
   const toml::array* list = top.table_array("wall");
   if (!list) return;
@@ -93,6 +116,7 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
     TableReader r(*list->get(k)->as_table(), c.file, fmt::format("[[wall]] #{}", k + 1));
     const std::string type = r.choice("type", {"plane", "rectangle", "box", "solid_box", "cylinder"}, std::nullopt);
     const int material = material_ref(r, index);
+    const std::size_t first_wall = c.walls.size();
     Wall w;
     w.material = material;
     w.motion.velocity = r.vec3("velocity", Vec3{});
@@ -140,6 +164,7 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
         c.walls.push_back(w);
       }
     }
+    refuse_walls_across_periodic_axes(r, c, first_wall, type == "box" ? "box" : type);
     r.finish();
   }
 }
@@ -556,6 +581,7 @@ DemCase read_dem_case(const std::string& path) {
   read_materials(top, c, index);
   read_pairs(top, c, index);
   read_contact(top, c);
+  read_domain(top, c);  // before the walls: none may cross a periodic axis
   read_walls(top, c, index);
   read_meshes(top, c, index);
   read_outlets(top, c);
@@ -568,7 +594,6 @@ DemCase read_dem_case(const std::string& path) {
   for (double r : c.particles.radius) largest = std::fmax(largest, 2.0 * r);
   for (const InsertionSpec& s : c.settings.insertions) largest = std::fmax(largest, 2.0 * s.size.max_radius());
   read_neighbor(top, c, largest);
-  read_domain(top, c);
   read_output(top, c);
   read_coupling(top, c);
   read_link(top, c);
