@@ -29,3 +29,8 @@ winnow_target_defaults(backend_fingerprint)
 add_executable(scale_bed scale_bed.cpp)
 target_link_libraries(scale_bed PRIVATE winnow_io)
 winnow_target_defaults(scale_bed)
+
+# The built-in CFD solver on a fluidized bed's grid (docs/cfd.md, "Performance").
+add_executable(cfd_bed_timing cfd_bed_timing.cpp)
+target_link_libraries(cfd_bed_timing PRIVATE winnow_cfd winnow_dem)
+winnow_target_defaults(cfd_bed_timing)

@@ -7,7 +7,6 @@ add_executable(winnow_cfd_tests
   test_cfd_packed_bed.cpp
   test_cfd_mass.cpp
   test_cfd_threads.cpp
-  test_cfd_timing.cpp
   test_cfd_channel.cpp
   test_cfd_distributor.cpp
   test_cfd_case.cpp

@@ -1,14 +1,19 @@
-// Timing of one step on the 44 x 10 x 120 grid of a pseudo-2D fluidized bed
-// (docs/cfd.md "Performance"): air, inlet at the bottom, outlet at the top,
-// a bed of eps 0.45..0.6 in the lower half with Gidaspow/Ergun beta, a moving
-// void-fraction pattern so every step solves a fresh pressure problem.
-// Disabled by default (it times, it does not verify); run with
-// --gtest_also_run_disabled_tests --gtest_filter='*Timing*'.
-#include <gtest/gtest.h>
+// Built-in CFD solver benchmark: one step on the 44 x 10 x 120 grid of a
+// pseudo-2D fluidized bed (docs/cfd.md "Performance"): air, inlet at the
+// bottom at 0.3 m/s, outlet at the top, a bed of eps 0.4..0.6 in the lower
+// half with Gidaspow/Ergun beta, a moving void-fraction pattern so every
+// step solves a fresh pressure problem; the mean of 20 steps after 2
+// start-up steps. Prints one JSON line.
+//
+//   OMP_NUM_THREADS=2 build/bench/cfd_bed_timing [--jacobi]
+#include <omp.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <vector>
 
-#include "cfd_test_support.hpp"
+#include "cfd/flow_solver.hpp"
 #include "coupling/drag_law.hpp"
 
 using namespace winnow;
@@ -18,7 +23,8 @@ namespace {
 
 void time_bed(bool multigrid) {
   const Grid grid = Grid::uniform({0, 0, 0}, {0.044, 0.01, 0.12}, 44, 10, 120);
-  Boundaries bc = test::all(BoundaryKind::no_slip);
+  Boundaries bc;
+  for (Boundary& b : bc) b.kind = BoundaryKind::no_slip;
   bc[4].kind = BoundaryKind::velocity_inlet;
   bc[4].velocity = {0, 0, 0.3};
   bc[5].kind = BoundaryKind::pressure_outlet;
@@ -56,12 +62,21 @@ void time_bed(bool multigrid) {
       mit += st.momentum_iterations;
     }
   }
-  std::printf("44x10x120 %s: %.2f ms/step, %.0f ns/cell/step, %.1f pressure it/step, %.1f momentum it/step\n",
-              multigrid ? "multigrid-CG" : "Jacobi-CG", 1e3 * total / steps, 1e9 * total / steps / n,
-              double(pit) / steps, double(mit) / steps);
+  std::printf("{\"benchmark\":\"cfd_bed_timing\",\"cells\":%zu,\"pressure_solver\":\"%s\",\"threads\":%d,"
+              "\"steps\":%d,\"ms_per_step\":%.4g,\"ns_per_cell_step\":%.4g,\"pressure_iterations_per_step\":%.3g,"
+              "\"momentum_iterations_per_step\":%.3g}\n",
+              n, multigrid ? "multigrid-CG" : "Jacobi-CG", omp_get_max_threads(), steps, 1e3 * total / steps,
+              1e9 * total / steps / n, double(pit) / steps, double(mit) / steps);
 }
 
 }  // namespace
 
-TEST(CfdTiming, DISABLED_FluidizedBedGridMultigrid) { time_bed(true); }
-TEST(CfdTiming, DISABLED_FluidizedBedGridJacobi) { time_bed(false); }
+int main(int argc, char** argv) {
+  const bool jacobi = argc > 1 && std::strcmp(argv[1], "--jacobi") == 0;
+  if (argc > 2 || (argc == 2 && !jacobi)) {
+    std::fprintf(stderr, "usage: cfd_bed_timing [--jacobi]  (default: the multigrid-preconditioned pressure CG)\n");
+    return 2;
+  }
+  time_bed(!jacobi);
+  return 0;
+}
