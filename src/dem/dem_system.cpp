@@ -80,7 +80,7 @@ void DemSystem::step() {
   timed(timing_, timings_.neighbour_list, [&] {
     if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
   });
-  if (force_hook_) timed(timing_, timings_.fluid_forces, force_hook_);
+  if (force_hook_) force_hook_();
   compute_forces(dt, 0.5 * dt);  // ends with the second half kick
   time_ += dt;
   ++steps_;

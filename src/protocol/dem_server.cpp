@@ -438,7 +438,7 @@ void DemServer::record_step(std::int64_t step) {
   const DemTimings& d0 = dem_before_;
   const CouplingTimings& c0 = coupling_before_;
   const ServerStepTimes& s = times_;
-  // The hook's fluid forces are the coupling's: its parts are reported.
+  // The force hook (fluid forces) is timed by the coupling, in its parts.
   timing_->row(step, monotonic_seconds() - step_start_,
                {s.wait, s.receive, s.decode, s.upload, d.neighbour_list - d0.neighbour_list,
                 d.pair_forces - d0.pair_forces, d.wall_forces_and_sum - d0.wall_forces_and_sum,
