@@ -63,6 +63,21 @@ TEST(LargeBed, CommittedCaseIsWhatTheGeneratorWrites) {
   ASSERT_EQ(run("python3 " + kSource + "/cases/large_bed/make_bed.py --out " + dir.string() + " > /dev/null"), 0);
   for (const char* f : {"settle.toml", "case.toml"})
     EXPECT_EQ(read_text(dir / f), read_text(fs::path(kSource) / "cases/large_bed" / f)) << f;
+  // The OpenFOAM side (winnowFoam), file by file, both ways: every file
+  // the generator writes is committed as written, and nothing else is.
+  const auto files_under = [](const fs::path& root) {
+    std::vector<std::string> out;
+    for (const auto& e : fs::recursive_directory_iterator(root / "openfoam"))
+      if (e.is_regular_file()) out.push_back(fs::relative(e.path(), root).string());
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  const fs::path committed = fs::path(kSource) / "cases/large_bed";
+  const auto written = files_under(dir);
+  EXPECT_EQ(written, files_under(committed));
+  EXPECT_EQ(written.size(), 12u);
+  for (const auto& f : written) EXPECT_EQ(read_text(dir / f), read_text(committed / f)) << f;
+  EXPECT_NE(read_text(dir / "openfoam/system/blockMeshDict").find("(128 128 64)"), std::string::npos);
   const std::string c = read_text(dir / "settle.toml");
   EXPECT_NE(c.find("count = [288, 288, 16]"), std::string::npos);  // 1,327,104 spheres (Table 1)
   EXPECT_NE(read_text(dir / "case.toml").find("cells = [128, 128, 64]"), std::string::npos);

@@ -171,6 +171,37 @@ TEST(Link, HundredCoupledStepsOverAUnixSocket) {
   EXPECT_FALSE(fs::exists(sock)) << "the server leaves no socket file behind";
 }
 
+// A CFD code that asks for output (OUTPUT) whenever it writes a time, at
+// the server's own frame times (steps 50 and 100 of a 0.01 s interval at
+// 2e-4 s) and then ends: each state is written once, so the particles'
+// series holds steps 0, 50 and 100, not 50 and 100 twice and 100 a third
+// time at the end.
+TEST(Link, OutputRequestedAtAFrameTimeWritesTheStateOnce) {
+  const fs::path dir = fresh_dir("output");
+  KillOnExit guard;
+  const Process server = start_server(dir, "tcp://127.0.0.1:0");
+  guard.pids.push_back(server.pid);
+  const std::string address = wait_for_address(dir / "address", server);
+  ASSERT_FALSE(address.empty());
+  const Process client = spawn({WINNOW_EXAMPLE_CLIENT, address, "--steps", "100", "--output-every", "50"}, dir, "client");
+  guard.pids.push_back(client.pid);
+  const int client_status = wait_for(client, 120.0);
+  const int server_status = wait_for(server, 30.0);
+  ASSERT_TRUE(WIFEXITED(client_status) && WEXITSTATUS(client_status) == 0) << read_text(client.err);
+  ASSERT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) == 0) << read_text(server.err);
+  EXPECT_NE(read_text(server.out).find("done: 1200 DEM steps, 100 CFD steps, 3 frames"), std::string::npos)
+      << read_text(server.out);
+  const std::string series = read_text(dir / "out" / "particles.pvd");
+  std::vector<double> times;
+  for (std::size_t at = series.find("timestep=\""); at != std::string::npos; at = series.find("timestep=\"", at + 1))
+    times.push_back(std::stod(series.substr(at + 10)));
+  ASSERT_EQ(times.size(), 3u) << series;
+  EXPECT_NEAR(times[0], 0.0, 1e-12);
+  EXPECT_NEAR(times[1], 0.01, 1e-9);
+  EXPECT_NEAR(times[2], 0.02, 1e-9);
+  fs::remove_all(dir);
+}
+
 // The client dies (SIGKILL) before sending step 6: the server says it was
 // waiting for FIELDS of step 6, writes a readable checkpoint at the end of
 // step 5, and exits non-zero.

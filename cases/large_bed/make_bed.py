@@ -7,6 +7,10 @@ narrower for a scale study (bench/scale) or a short test:
                settles; its checkpoint (settled/checkpoint.wnc) is the
                coupled run's initial state
   case.toml    `winnow run`: the settled bed fluidized by air at 2.6 m/s
+  openfoam/    the same gas side for winnowFoam (OpenFOAM v1912, run by
+               adapters/openfoam/run-coupled with case.toml as the DEM side):
+               blockMesh's grid of the same cells, the same inlet, outlet,
+               walls, gas and time step, decomposed for 2 MPI ranks
 
 The paper's bed: 384 d x 384 d x 192 d with d = 4 mm, 1,327,104 spheres, a
 128 x 128 x 64 grid of cells of 3 d. A narrower or wider bed keeps the
@@ -130,6 +134,170 @@ progress_interval = 10
 """
 
 
+def foam_header(what, cls, obj):
+    return f"""/*--------------------------------*- C++ -*----------------------------------*\\
+  Winnow: {what} (the large bed, made by ../make_bed.py)
+\\*---------------------------------------------------------------------------*/
+FoamFile
+{{
+    version     2.0;
+    format      ascii;
+    class       {cls};
+    object      {obj};
+}}
+"""
+
+
+# The OpenFOAM side, file by file: (path, what, class, body). The schemes,
+# solvers and boundary conditions are cases/bubbling_bed_openfoam's.
+FOAM = [
+    ("system/controlDict", "run control", "dictionary", """application     winnowFoam;
+startFrom       startTime;
+startTime       0;
+stopAt          endTime;
+endTime         {end:.9g};    // {steps} CFD steps, as case.toml
+deltaT          {dt:g};        // Table 1: one DEM step per CFD step
+writeControl    adjustableRunTime;
+writeInterval   {frames:.9g};
+purgeWrite      0;
+writeFormat     binary;      // {cells:,} cells: ASCII fields would be large and slow
+writePrecision  12;
+writeCompression off;
+timeFormat      general;
+timePrecision   8;
+runTimeModifiable false;
+"""),
+    ("system/blockMeshDict", "the box and its cells", "dictionary", """// {wmm:.0f} x {wmm:.0f} x {hmm:.0f} mm, as case.toml [cfd]: cells of 3 d = 12 mm.
+convertToMeters 0.001;
+
+vertices
+(
+    (0 0 0) ({wmm:.0f} 0 0) ({wmm:.0f} {wmm:.0f} 0) (0 {wmm:.0f} 0)
+    (0 0 {hmm:.0f}) ({wmm:.0f} 0 {hmm:.0f}) ({wmm:.0f} {wmm:.0f} {hmm:.0f}) (0 {wmm:.0f} {hmm:.0f})
+);
+
+blocks
+(
+    hex (0 1 2 3 4 5 6 7) ({cx} {cx} {cz}) simpleGrading (1 1 1)
+);
+
+boundary
+(
+    inlet  {{ type patch; faces ((0 3 2 1)); }}
+    outlet {{ type patch; faces ((4 5 6 7)); }}
+    walls
+    {{
+        type wall;
+        faces ((0 4 7 3) (1 2 6 5) (0 1 5 4) (3 7 6 2));
+    }}
+);
+"""),
+    ("system/decomposeParDict", "2 ranks", "dictionary", """numberOfSubdomains 2;
+method          simple;   // Debian's scotch decomposition is a stub
+coeffs          {{ n (2 1 1); }}
+"""),
+    ("system/fvSchemes", "discretisation", "dictionary", """ddtSchemes      {{ default Euler; }}
+gradSchemes     {{ default Gauss linear; }}
+divSchemes
+{{
+    default         none;
+    div(alphaPhi,U) Gauss limitedLinearV 1;
+    div(((voidfraction*nuEff)*dev2(T(grad(U))))) Gauss linear;
+}}
+laplacianSchemes {{ default Gauss linear corrected; }}
+interpolationSchemes {{ default linear; }}
+snGradSchemes   {{ default corrected; }}
+"""),
+    ("system/fvSolution", "solvers", "dictionary", """solvers
+{{
+    p
+    {{
+        solver          GAMG;
+        smoother        DIC;
+        tolerance       1e-10;
+        relTol          0.01;
+    }}
+    pFinal
+    {{
+        $p;
+        relTol          0;
+    }}
+    "(U|UFinal)"
+    {{
+        solver          smoothSolver;
+        smoother        symGaussSeidel;
+        tolerance       1e-10;
+        relTol          0;
+    }}
+}}
+
+PIMPLE
+{{
+    momentumPredictor   yes;
+    nOuterCorrectors    1;
+    nCorrectors         2;
+    nNonOrthogonalCorrectors 0;
+}}
+"""),
+    ("constant/g", "gravity", "uniformDimensionedVectorField", """dimensions      [0 1 -2 0 0 0 0];
+value           (0 0 -9.81);
+"""),
+    ("constant/transportProperties", "the gas", "dictionary", """transportModel  Newtonian;
+rho             1.225;      // kg/m^3, air (Table 1), as case.toml [cfd] density
+nu              {nu:.6g}; // m^2/s: 1.789e-5 Pa s / 1.225 kg/m^3
+"""),
+    ("constant/turbulenceProperties", "laminar gas", "dictionary", """simulationType  laminar;
+"""),
+    ("constant/winnowProperties", "the link to the DEM server (adapters/openfoam/README.md)", "dictionary",
+     """// run-coupled starts `winnow dem serve ../case.toml` and sets addressFile
+// and parallelMode (its --mode: direct, one connection per rank, for this bed).
+addressFile     "server.address";
+parallelMode    direct;
+timeout         1200;        // s, any single wait on the server (a step of the full bed takes seconds)
+
+monitors
+{{
+    pressurePatches (inlet outlet);  // bed pressure drop between these two
+}}
+"""),
+    ("0/U", "interstitial gas velocity", "volVectorField", """dimensions      [0 1 -1 0 0 0 0];
+internalField   uniform (0 0 0);
+boundaryField
+{{
+    inlet  {{ type fixedValue; value uniform (0 0 2.6); }}  // superficial: eps = 1 there
+    outlet {{ type pressureInletOutletVelocity; value uniform (0 0 0); }}
+    walls  {{ type noSlip; }}
+}}
+"""),
+    ("0/p", "kinematic pressure", "volScalarField", """dimensions      [0 2 -2 0 0 0 0];
+internalField   uniform 0;
+boundaryField
+{{
+    inlet  {{ type fixedFluxPressure; value uniform 0; }}
+    outlet {{ type fixedValue; value uniform 0; }}
+    walls  {{ type fixedFluxPressure; value uniform 0; }}
+}}
+"""),
+    ("0/voidfraction", "gas volume fraction", "volScalarField", """dimensions      [0 0 0 0 0 0 0];
+internalField   uniform 1;
+boundaryField
+{{
+    inlet  {{ type fixedValue; value uniform 1; }}  // gas enters below the bed
+    outlet {{ type zeroGradient; }}
+    walls  {{ type zeroGradient; }}
+}}
+"""),
+]
+
+
+def write_openfoam(out, values):
+    for path, what, cls, body in FOAM:
+        target = os.path.join(out, "openfoam", path)
+        os.makedirs(os.path.dirname(target), exist_ok=True)
+        with open(target, "w") as f:
+            f.write(foam_header(what, cls, os.path.basename(path)) + body.format(**values))
+
+
 def bed(tiles):
     rows = 9 * tiles  # spheres per side: 0.75 x the width in d
     width = 12 * tiles  # in d
@@ -152,6 +320,9 @@ def write(out, tiles, cfd_steps, checkpoint="settled/checkpoint.wnc"):
     with open(os.path.join(out, "case.toml"), "w") as f:
         f.write(CASE.format(materials=MATERIALS.format(e=0.9, w=w, h=h), cx=width // 3, cz=HEIGHT // 3, end=end,
                             steps=cfd_steps, frames=end / 3.0, checkpoint=checkpoint, **common))
+    cx, cz = width // 3, HEIGHT // 3
+    write_openfoam(out, dict(common, end=end, steps=cfd_steps, frames=end / 3.0, cx=cx, cz=cz, cells=cx * cx * cz,
+                             nu=1.789e-5 / 1.225))
     return n
 
 

@@ -17,7 +17,8 @@
  * Options: --steps N (default 100), --velocity U (interstitial, m/s, default
  * 0.5), --start-time T (s, default 0: the clock of a server restarted from a
  * checkpoint, whose time it must match), --kill-at-step K (the process kills itself before sending step K's
- * fields: used by the test suite to check how the server copes).
+ * fields: used by the test suite to check how the server copes), --output-every K (after every K-th
+ * step, ask the server to write its output, as a CFD code does when it writes a time: OUTPUT).
  */
 #include <math.h>
 #include <signal.h>
@@ -80,10 +81,10 @@ static int fail(winnow_client* c, const char* what, int rc) {
 }
 
 int main(int argc, char** argv) {
-  long steps = 100, kill_at = -1;
+  long steps = 100, kill_at = -1, output_every = 0;
   double u = 0.5, start_time = 0.0;
   if (argc < 2) {
-    fprintf(stderr, "usage: %s ADDRESS [--steps N] [--velocity U] [--start-time T] [--kill-at-step K]\n", argv[0]);
+    fprintf(stderr, "usage: %s ADDRESS [--steps N] [--velocity U] [--start-time T] [--kill-at-step K] [--output-every K]\n", argv[0]);
     return 2;
   }
   for (int a = 2; a + 1 < argc; a += 2) {
@@ -91,6 +92,7 @@ int main(int argc, char** argv) {
     else if (!strcmp(argv[a], "--velocity")) u = atof(argv[a + 1]);
     else if (!strcmp(argv[a], "--start-time")) start_time = atof(argv[a + 1]);
     else if (!strcmp(argv[a], "--kill-at-step")) kill_at = atol(argv[a + 1]);
+    else if (!strcmp(argv[a], "--output-every")) output_every = atol(argv[a + 1]);
     else {
       fprintf(stderr, "prescribed_flow: unknown option %s\n", argv[a]);
       return 2;
@@ -114,6 +116,7 @@ int main(int argc, char** argv) {
     rc = winnow_exchange(c, k, air_density, air_viscosity, time_step, velocity, velocity_gradient, pressure_gradient,
                          void_fraction, source, drag_coefficient, particle_velocity);
     if (rc) return fail(c, "exchange", rc);
+    if (output_every > 0 && k % output_every == 0 && (rc = winnow_request_output(c, k))) return fail(c, "output", rc);
     if (k % 10 == 0 || k == steps) report(c, k, winnow_server_time(c));
   }
   rc = winnow_close(c);

@@ -92,6 +92,7 @@ class DemServer {
   std::vector<ReceivedMessage> receive_all(const std::string& waiting_for);
   void write_output(bool force_checkpoint);
   void write_checkpoint_now();
+  void write_frame();
   void restore(const std::string& file);
   bool end_time_reached() const;
   void start_step_clock();
@@ -113,6 +114,11 @@ class DemServer {
   std::uint32_t capabilities_ = 0;
   std::uint64_t cells_ = 0;
   std::int64_t last_step_ = 0;
+  // The DEM step of the last frame and checkpoint written: an OUTPUT
+  // request at a frame time, or the end of a run just after one, would
+  // otherwise write the same state twice (a duplicate frame in
+  // particles.pvd, a second copy of a checkpoint that may be gigabytes).
+  long frame_step_ = -1, checkpoint_step_ = -1;
   double fluid_dt_ = 0.0;
   std::unique_ptr<FrameWriter> frames_;
   std::unique_ptr<Progress> progress_;
@@ -462,9 +468,17 @@ void DemServer::write_timing_summary() {
 bool DemServer::end_time_reached() const { return sys_.time() >= end_time_ - 0.5 * fluid_dt_; }
 
 void DemServer::write_checkpoint_now() {
+  if (sys_.step_count() == checkpoint_step_) return;
+  checkpoint_step_ = sys_.step_count();
   DemState state = sys_.save();
   coupling_->save(state);
   write_checkpoint(checkpoint_, state, log_);
+}
+
+void DemServer::write_frame() {
+  if (sys_.step_count() == frame_step_) return;
+  frame_step_ = sys_.step_count();
+  frames_->write(sys_);
 }
 
 // After each reply: frames and checkpoints at their intervals (the CFD side
@@ -472,7 +486,7 @@ void DemServer::write_checkpoint_now() {
 void DemServer::write_output(bool force) {
   const double dt = fluid_dt_;
   if (force || sys_.time() >= next_frame_ - 0.5 * dt) {
-    frames_->write(sys_);
+    write_frame();
     next_frame_ = next_multiple(case_.output.interval, sys_.time(), dt);
   }
   if (force || sys_.time() >= next_checkpoint_ - 0.5 * dt) {
@@ -502,7 +516,7 @@ int DemServer::run() {
       throw LinkError(WINNOW_ERR_PROTOCOL, fmt::format("expected MESH after WELCOME, got {}",
                                                        winnow_message_name(first.front().header.type)));
     receive_mesh(first);
-    if (sys_.step_count() == 0) frames_->write(sys_);
+    if (sys_.step_count() == 0) write_frame();
     timing_ = std::make_unique<TimingReport>((std::filesystem::path(dir_) / "dem_timing.csv").string(),
                                              kServerTimingParts, std::vector<std::string>{"busy_start", "busy_end"});
     start_step_clock();
@@ -544,7 +558,7 @@ int DemServer::run() {
     write_timing_summary();
     return kServeLinkFailed;
   }
-  frames_->write(sys_);
+  write_frame();
   if (outlet_log_) outlet_log_->row(sys_.time(), sys_.outlet_totals());
   write_checkpoint_now();
   progress_->finish(sys_.time(), sys_.step_count(), fmt::format("CFD step {}", last_step_));

@@ -36,3 +36,13 @@ add_test(NAME OpenFoam.PackedBedMinimumFluidization
           --root ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/packed_bed)
 set_tests_properties(OpenFoam.PackedBedMinimumFluidization PROPERTIES
   FIXTURES_REQUIRED winnow_foam TIMEOUT 1800 ENVIRONMENT "${openfoam_env}")
+
+# The large fluidized bed (cases/large_bed) made narrow (5,184 spheres),
+# settled, and fluidized for 20 CFD steps by winnowFoam on 2 MPI ranks with a
+# connection per rank, as its README runs it; check_large_bed.py says what
+# it checks.
+add_test(NAME OpenFoam.LargeBedNarrowTwoRanksDirect
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_large_bed.py
+          --root ${PROJECT_SOURCE_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/large_bed)
+set_tests_properties(OpenFoam.LargeBedNarrowTwoRanksDirect PROPERTIES
+  FIXTURES_REQUIRED winnow_foam TIMEOUT 1200 ENVIRONMENT "${openfoam_env}")
