@@ -88,7 +88,7 @@ int make_tile(const std::string& out, long steps) {
       std::fprintf(stderr, "tile: step %ld / %ld, %.0f s\n", s + 1, steps, seconds_since(t0));
   }
   const Diagnostics d = sys.diagnostics();
-  write_checkpoint(out, sys.save(), stderr);
+  write_checkpoint(out, sys.state_view(), stderr);
   std::fprintf(stderr, "tile: %zu spheres settled for %ld steps (%.3g s), kinetic energy %.3g J -> %s\n", p.size(),
                steps, double(steps) * kDt, d.kinetic_energy, out.c_str());
   return 0;
@@ -116,7 +116,7 @@ std::vector<Wall> bed_walls(int copies) { return box_planes({0, 0, 0}, {copies *
 int write_bed(const std::string& tile_file, int copies, const std::string& out) {
   const HostParticles bed = tiled_bed(tile_file, copies);
   DemSystem sys(bed, bed_walls(copies), materials(0.9), {}, settings({}));
-  write_checkpoint(out, sys.save(), stderr);
+  write_checkpoint(out, sys.state_view(), stderr);
   std::fprintf(stderr, "bed: %zu spheres, %d x %d tiles -> %s\n", bed.size(), copies, copies, out.c_str());
   return 0;
 }
@@ -142,12 +142,14 @@ int time_dem(const std::string& tile_file, int copies, long warmup, long steps) 
       "{\"benchmark\":\"scale\",\"kind\":\"dem\",\"particles\":%.0f,\"copies\":%d,\"steps\":%ld,\"warmup\":%ld,"
       "\"seconds\":%.6g,\"step_seconds\":%.6g,\"ns_per_particle_step\":%.6g,\"setup_seconds\":%.4g,"
       "\"neighbor_list_rebuilds\":%ld,\"peak_resident_bytes\":%.0f,\"bytes_per_particle\":%.1f,"
+      "\"device_bytes_per_particle\":%.1f,\"device_peak_bytes_per_particle\":%.1f,"
       "\"copied_bytes_per_step\":%.4g,\"parts\":{"
       "\"dem.neighbour_list\":{\"mean_seconds\":%.6g},\"dem.pair_forces\":{\"mean_seconds\":%.6g},"
       "\"dem.wall_forces_and_sum\":{\"mean_seconds\":%.6g},\"dem.integration\":{\"mean_seconds\":%.6g},"
       "\"other\":{\"mean_seconds\":%.6g}}}\n",
       n, copies, steps, warmup, seconds, seconds * per, 1e9 * seconds / (n * double(steps)), setup,
-      sys.neighbors().rebuild_count() - rebuilds, peak, peak / n,
+      sys.neighbors().rebuild_count() - rebuilds, peak, peak / n, double(device_memory_use().in_use_bytes) / n,
+      double(device_memory_use().peak_bytes) / n,
       double(moved.to_device_bytes + moved.to_host_bytes) * per, t.neighbour_list * per, t.pair_forces * per,
       t.wall_forces_and_sum * per, t.integration * per, (seconds - t.total()) * per);
   return 0;

@@ -23,6 +23,7 @@ add_library(winnow_dem STATIC
   dem/size_distribution.cpp
   dem/time_step.cpp
   dem/mesh_walls.cpp
+  dem/dem_state_view.cpp
   coupling/cell_locator.cpp
   coupling/fluid_field.cpp
   coupling/fluid_coupling.cpp

@@ -100,6 +100,24 @@ TEST(Checkpoint, RestartAtStepKEndsBitIdentical) {
   EXPECT_EQ(second.neighbors().rebuild_count(), straight.neighbors().rebuild_count());
 }
 
+
+// The checkpoint streamed from the running system's arrays (state_view, the
+// writer's path for runs) is byte for byte the file written from its host
+// copy (save), for a state with pair and wall histories and elastic-plastic
+// rolling springs: the two lists of fields cannot drift apart unnoticed.
+// A consistency test; the restart tests check that the file is right.
+TEST(Checkpoint, StreamedFromTheRunningSystemIsTheFileOfItsSavedState) {
+  const Scene s = pour();
+  DemSystem sys = s.make();
+  sys.run(1100);
+  ASSERT_GT(sys.diagnostics().particle_contacts, 100);
+  const std::string saved = scratch_file("saved.wnc"), streamed = scratch_file("streamed.wnc");
+  write_checkpoint(saved, sys.save());
+  write_checkpoint(streamed, sys.state_view());
+  const std::string a = slurp(saved), b = slurp(streamed);
+  EXPECT_GT(a.size(), 100000u);
+  EXPECT_TRUE(a == b) << "sizes " << a.size() << " and " << b.size();
+}
 TEST(Checkpoint, DamagedFilesAreRefusedWithTheReason) {
   DemSystem sys = pour().make();
   sys.run(200);

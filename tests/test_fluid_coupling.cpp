@@ -147,6 +147,17 @@ TEST(FluidCoupling, RefusesBadMeshesAndFields) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("fluid cell 5"), std::string::npos) << e.what();
   }
+  // Scalars: positive is not enough, infinite ones are refused by name.
+  for (const bool density : {true, false}) {
+    FluidState g = still_fluid(mesh.size(), density ? INFINITY : 1.2, density ? 1.8e-5 : INFINITY, {});
+    try {
+      coupling.set_fluid(g);
+      FAIL() << "accepted an infinite " << (density ? "density" : "viscosity");
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(density ? "fluid density inf" : "fluid viscosity inf"), std::string::npos)
+          << e.what();
+    }
+  }
 }
 
 // Through the driver, conservative mode: after a CFD step the cells hold the

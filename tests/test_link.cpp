@@ -362,34 +362,30 @@ TEST(Link, ServerThreadsWaitPassivelyUnlessTheUserChose) {
   if (outer) setenv("OMP_WAIT_POLICY", saved.c_str(), 1);
 }
 
-// A token: a client without it is refused (WINNOW_ERR_AUTH, in words); one
-// with it couples. Listening beyond loopback without a token is refused
-// before anything is bound.
+// A token: a client without it is refused (WINNOW_ERR_AUTH, in words) and
+// the server goes on listening, so the client with it then couples. Listening
+// beyond loopback without a token is refused before anything is bound.
 TEST(Link, TokenIsRequiredWhenSetAndBeyondLoopback) {
   const fs::path dir = fresh_dir("token");
   {
+    KillOnExit guard;
     const Process server = start_server(dir, "tcp://127.0.0.1:0", {"WINNOW_TOKEN=s3cret"});
+    guard.pids.push_back(server.pid);
     const std::string address = wait_for_address(dir / "address", server);
     ASSERT_FALSE(address.empty());
     const Process client = spawn({WINNOW_EXAMPLE_CLIENT, address, "--steps", "3"}, dir, "client");
     const int client_status = wait_for(client, 60.0);
-    const int server_status = wait_for(server, 60.0);
     EXPECT_TRUE(WIFEXITED(client_status) && WEXITSTATUS(client_status) == 1);
     EXPECT_NE(read_text(client.err).find("WINNOW_ERR_AUTH"), std::string::npos) << read_text(client.err);
     EXPECT_NE(read_text(client.err).find("no token"), std::string::npos) << read_text(client.err);
-    EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) == 3);
-  }
-  {
-    fs::remove(dir / "address");
-    const Process server = start_server(dir, "tcp://127.0.0.1:0", {"WINNOW_TOKEN=s3cret"});
-    const std::string address = wait_for_address(dir / "address", server);
-    ASSERT_FALSE(address.empty());
-    const Process client = spawn({WINNOW_EXAMPLE_CLIENT, address, "--steps", "3"}, dir, "client2",
-                                 {"WINNOW_TOKEN=s3cret"});
-    const int client_status = wait_for(client, 60.0);
+    const Process client2 = spawn({WINNOW_EXAMPLE_CLIENT, address, "--steps", "3"}, dir, "client2",
+                                  {"WINNOW_TOKEN=s3cret"});
+    const int client2_status = wait_for(client2, 60.0);
     const int server_status = wait_for(server, 60.0);
-    EXPECT_TRUE(WIFEXITED(client_status) && WEXITSTATUS(client_status) == 0) << read_text(client.err);
+    EXPECT_TRUE(WIFEXITED(client2_status) && WEXITSTATUS(client2_status) == 0) << read_text(client2.err);
     EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) == 0) << read_text(server.err);
+    EXPECT_NE(read_text(server.out).find("refused a connection (WINNOW_ERR_AUTH)"), std::string::npos)
+        << read_text(server.out);
   }
   {
     const Process server = start_server(dir, "tcp://0.0.0.0:0");
@@ -400,54 +396,192 @@ TEST(Link, TokenIsRequiredWhenSetAndBeyondLoopback) {
   fs::remove_all(dir);
 }
 
-// A client speaking protocol version 2, and one sending garbage, get an
-// ERROR back in words; the server does not crash (it exits with the link
-// failure status after writing its checkpoint).
-TEST(Link, UnknownVersionAndGarbageGetAnErrorBack) {
-  for (const bool garbage : {false, true}) {
-    const fs::path dir = fresh_dir(garbage ? "garbage" : "version");
-    const Process server = start_server(dir, "tcp://127.0.0.1:0");
-    const std::string address = wait_for_address(dir / "address", server);
-    ASSERT_FALSE(address.empty());
-    int fd = -1;
-    winnow_wire_error err{};
-    ASSERT_EQ(winnow_dial(address.c_str(), 10.0, &fd, &err), WINNOW_OK) << err.text;
-    winnow_msg_hello hello{};
-    hello.parts = 1;
-    hello.name = "test";
-    hello.name_length = 4;
-    winnow_wire_message m;
-    ASSERT_EQ(winnow_wire_encode_hello(&hello, &m), WINNOW_OK);
-    std::vector<std::uint8_t> bytes;
-    for (int s = 0; s < m.segments; ++s)
-      bytes.insert(bytes.end(), static_cast<const std::uint8_t*>(m.segment[s].data),
-                   static_cast<const std::uint8_t*>(m.segment[s].data) + m.segment[s].size);
-    if (garbage)
-      for (std::size_t i = 0; i < 8; ++i) bytes[i] = std::uint8_t(0xA5 ^ i);
-    else
-      bytes[4] = 2;  // version 2, little-endian u16 at offset 4
-    winnow_wire_message raw{};  // segment 0 is always the message's own prefix
-    ASSERT_LE(bytes.size(), sizeof raw.prefix);
-    std::copy(bytes.begin(), bytes.end(), raw.prefix);
-    raw.segment[0] = {raw.prefix, bytes.size()};
-    raw.segments = 1;
-    raw.total = bytes.size();
-    ASSERT_EQ(winnow_send_message(fd, &raw, 10.0, &err), WINNOW_OK) << err.text;
-    winnow_wire_header h{};
-    std::uint8_t* payload = nullptr;
-    ASSERT_EQ(winnow_receive_message(fd, 1 << 20, 30.0, &h, &payload, &err), WINNOW_OK) << err.text;
-    ASSERT_EQ(h.type, WINNOW_MSG_ERROR);
-    winnow_msg_error e{};
-    ASSERT_EQ(winnow_wire_decode_error(payload, h.length, &e, &err), WINNOW_OK);
-    const std::string text(e.text, e.text_length);
-    EXPECT_EQ(e.code, garbage ? unsigned(WINNOW_ERR_PROTOCOL) : unsigned(WINNOW_ERR_VERSION)) << text;
-    EXPECT_NE(text.find(garbage ? "magic" : "version"), std::string::npos) << text;
-    std::free(payload);
-    winnow_socket_close(fd);
-    const int status = wait_for(server, 30.0);
-    EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << read_text(server.err);
-    fs::remove_all(dir);
+namespace {
+
+// Sends `bytes` as one raw message on `fd`.
+void send_raw(int fd, const std::vector<std::uint8_t>& bytes) {
+  winnow_wire_message raw{};  // segment 0 is always the message's own prefix
+  ASSERT_LE(bytes.size(), sizeof raw.prefix);
+  std::copy(bytes.begin(), bytes.end(), raw.prefix);
+  raw.segment[0] = {raw.prefix, bytes.size()};
+  raw.segments = 1;
+  raw.total = bytes.size();
+  winnow_wire_error err{};
+  ASSERT_EQ(winnow_send_message(fd, &raw, 10.0, &err), WINNOW_OK) << err.text;
+}
+
+// A HELLO from `name`, as bytes.
+std::vector<std::uint8_t> hello_bytes(const std::string& name) {
+  winnow_msg_hello hello{};
+  hello.parts = 1;
+  hello.name = name.c_str();
+  hello.name_length = std::uint32_t(name.size());
+  winnow_wire_message m;
+  EXPECT_EQ(winnow_wire_encode_hello(&hello, &m), WINNOW_OK);
+  std::vector<std::uint8_t> bytes;
+  for (int s = 0; s < m.segments; ++s)
+    bytes.insert(bytes.end(), static_cast<const std::uint8_t*>(m.segment[s].data),
+                 static_cast<const std::uint8_t*>(m.segment[s].data) + m.segment[s].size);
+  return bytes;
+}
+
+// Connects to `address`, sends `bytes` (none: a port scan's connect and
+// close) and returns the code and text of the ERROR that comes back (code
+// 0 when nothing is expected).
+std::pair<unsigned, std::string> stray_connection(const std::string& address, const std::vector<std::uint8_t>& bytes) {
+  int fd = -1;
+  winnow_wire_error err{};
+  EXPECT_EQ(winnow_dial(address.c_str(), 10.0, &fd, &err), WINNOW_OK) << err.text;
+  if (fd < 0 || bytes.empty()) {
+    if (fd >= 0) winnow_socket_close(fd);
+    return {0, ""};
   }
+  send_raw(fd, bytes);
+  winnow_wire_header h{};
+  std::uint8_t* payload = nullptr;
+  std::pair<unsigned, std::string> out{0, "no ERROR came back"};
+  if (winnow_receive_message(fd, 1 << 20, 30.0, &h, &payload, &err) == WINNOW_OK && h.type == WINNOW_MSG_ERROR) {
+    winnow_msg_error e{};
+    if (winnow_wire_decode_error(payload, h.length, &e, &err) == WINNOW_OK) out = {e.code, std::string(e.text, e.text_length)};
+  }
+  std::free(payload);
+  winnow_socket_close(fd);
+  return out;
+}
+
+}  // namespace
+
+// Whatever connects before the real client — a port scan, a client speaking
+// protocol version 2, garbage, a HELLO announcing a 1.9 GB payload, a
+// client whose name carries a terminal escape sequence and a wrong part
+// count — gets an ERROR back in words (or nothing, if it said nothing), is
+// logged and dropped; the server goes on listening, and the real client
+// then couples as if nothing had happened. Nothing of a refused name's
+// control bytes reaches the log.
+TEST(Link, StrayConnectionsDoNotStopTheServer) {
+  const fs::path dir = fresh_dir("stray");
+  KillOnExit guard;
+  const Process server = start_server(dir, "tcp://127.0.0.1:0");
+  guard.pids.push_back(server.pid);
+  const std::string address = wait_for_address(dir / "address", server);
+  ASSERT_FALSE(address.empty());
+
+  EXPECT_EQ(stray_connection(address, {}).first, 0u);  // a port scan
+  std::vector<std::uint8_t> version2 = hello_bytes("test");
+  version2[4] = 2;  // version 2, little-endian u16 at offset 4
+  auto reply = stray_connection(address, version2);
+  EXPECT_EQ(reply.first, unsigned(WINNOW_ERR_VERSION)) << reply.second;
+  EXPECT_NE(reply.second.find("version"), std::string::npos) << reply.second;
+  std::vector<std::uint8_t> garbage = hello_bytes("test");
+  for (std::size_t i = 0; i < 8; ++i) garbage[i] = std::uint8_t(0xA5 ^ i);
+  reply = stray_connection(address, garbage);
+  EXPECT_EQ(reply.first, unsigned(WINNOW_ERR_PROTOCOL)) << reply.second;
+  EXPECT_NE(reply.second.find("magic"), std::string::npos) << reply.second;
+  // The header alone, announcing 1.9 GB: refused on its length, before any
+  // payload is read or allocated.
+  std::vector<std::uint8_t> huge = hello_bytes("test");
+  huge.resize(WINNOW_WIRE_HEADER_SIZE);
+  const std::uint64_t length = 1900000000ull;
+  std::memcpy(huge.data() + 16, &length, sizeof length);  // u64 payload length at offset 16
+  reply = stray_connection(address, huge);
+  EXPECT_EQ(reply.first, unsigned(WINNOW_ERR_TOO_LARGE)) << reply.second;
+  EXPECT_NE(reply.second.find("1900000000"), std::string::npos) << reply.second;
+  std::vector<std::uint8_t> escape = hello_bytes("evil\x1b[31mred\nforged log line");
+  std::memcpy(escape.data() + WINNOW_WIRE_HEADER_SIZE + 8, "\x07\x00\x00\x00", 4);  // parts = 7, part 0: fine
+  std::memcpy(escape.data() + WINNOW_WIRE_HEADER_SIZE + 4, "\x09\x00\x00\x00", 4);  // part 9 >= parts: refused
+  reply = stray_connection(address, escape);
+  EXPECT_EQ(reply.first, unsigned(WINNOW_ERR_DATA)) << reply.second;
+
+  const Process client = spawn({WINNOW_EXAMPLE_CLIENT, address, "--steps", "5"}, dir, "client");
+  const int client_status = wait_for(client, 60.0);
+  const int server_status = wait_for(server, 60.0);
+  EXPECT_TRUE(WIFEXITED(client_status) && WEXITSTATUS(client_status) == 0) << read_text(client.err);
+  EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) == 0) << read_text(server.err);
+  const std::string log = read_text(server.out) + read_text(server.err);
+  std::size_t refused = 0;
+  for (std::size_t at = log.find("refused a connection"); at != std::string::npos;
+       at = log.find("refused a connection", at + 1))
+    ++refused;
+  EXPECT_EQ(refused, 5u) << log;  // the port scan's empty connection included
+  EXPECT_EQ(log.find('\x1b'), std::string::npos) << "an escape sequence reached the log";
+  EXPECT_EQ(log.find("\nforged log line"), std::string::npos) << log;
+  EXPECT_NE(log.find("evil?[31mred?forged log line"), std::string::npos) << log;
+  EXPECT_NE(log.find("done: 60 DEM steps, 5 CFD steps"), std::string::npos) << log;
+  fs::remove_all(dir);
+}
+
+// A server restarted from a coupled run's checkpoint whose client never
+// comes stops when [link] timeout has passed, and leaves the checkpoint as
+// it was: nothing ran, and a checkpoint written then would lack the fluid
+// forces that make the restart bit for bit.
+TEST(Link, ServerThatServedNothingLeavesTheCheckpointAlone) {
+  const fs::path dir = fresh_dir("no_client");
+  const fs::path case_file = dir / "case.toml";
+  std::string text = read_text(kCase);
+  const auto at = text.find("timeout = 120.0");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 15, "timeout = 3.0");
+  std::ofstream(case_file) << text;
+  run_steps(dir, case_file, dir / "run", 5, 0.0);
+  const fs::path checkpoint = dir / "run" / "checkpoint.wnc";
+  const std::string before = read_text(checkpoint);
+  ASSERT_TRUE(winnow::read_checkpoint(checkpoint.string()).fluid.present);
+  fs::remove(dir / "address");
+  const Process server = spawn({WINNOW_BINARY, "dem", "serve", case_file.string(), "--address-file",
+                                (dir / "address").string(), "-o", (dir / "run").string(), "--restart",
+                                checkpoint.string()},
+                               dir, "server_alone");
+  ASSERT_FALSE(wait_for_address(dir / "address", server).empty());
+  EXPECT_FALSE(stray_connection(read_text(dir / "address").substr(0, read_text(dir / "address").size() - 1), {}).first);
+  const int status = wait_for(server, 30.0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 3) << read_text(server.err);
+  EXPECT_NE(read_text(server.err).find("no checkpoint written"), std::string::npos) << read_text(server.err);
+  EXPECT_TRUE(read_text(checkpoint) == before) << "the checkpoint was rewritten";
+  fs::remove_all(dir);
+}
+
+// A mesh that covers a quarter of the box along each axis leaves most of
+// the beads outside it; each would count in its nearest cell, piling more
+// solid into the boundary cells than they can hold. The server refuses to
+// send such a void fraction: an ERROR naming the cell and the cause, to the
+// client and in its own log, and it stops.
+TEST(Link, MeshThatDoesNotCoverTheParticlesIsRefused) {
+  const fs::path dir = fresh_dir("small_mesh");
+  KillOnExit guard;
+  const Process server = start_server(dir, "tcp://127.0.0.1:0");
+  guard.pids.push_back(server.pid);
+  const std::string address = wait_for_address(dir / "address", server);
+  ASSERT_FALSE(address.empty());
+  const Process client = spawn({WINNOW_EXAMPLE_CLIENT, address, "--steps", "3", "--mesh-scale", "0.25"}, dir, "client");
+  const int client_status = wait_for(client, 60.0);
+  const int server_status = wait_for(server, 60.0);
+  EXPECT_TRUE(WIFEXITED(client_status) && WEXITSTATUS(client_status) == 1) << read_text(client.err);
+  EXPECT_NE(read_text(client.err).find("WINNOW_ERR_DATA"), std::string::npos) << read_text(client.err);
+  EXPECT_NE(read_text(client.err).find("outside the CFD mesh"), std::string::npos) << read_text(client.err);
+  EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) == 3) << read_text(server.err);
+  EXPECT_NE(read_text(server.err).find("holds more solid than its volume"), std::string::npos) << read_text(server.err);
+  fs::remove_all(dir);
+}
+
+// Gas at 1e9 m/s blows the bed apart within a step: the server tells the
+// client why (WINNOW_ERR_SERVER, with the DEM's own message) instead of
+// closing the connection without a word, and writes no checkpoint of a
+// state gone non-finite.
+TEST(Link, UnstableDemIsReportedToTheClient) {
+  const fs::path dir = fresh_dir("unstable");
+  KillOnExit guard;
+  const Process server = start_server(dir, "tcp://127.0.0.1:0");
+  guard.pids.push_back(server.pid);
+  const std::string address = wait_for_address(dir / "address", server);
+  ASSERT_FALSE(address.empty());
+  const Process client = spawn({WINNOW_EXAMPLE_CLIENT, address, "--steps", "3", "--velocity", "1e9"}, dir, "client");
+  const int client_status = wait_for(client, 60.0);
+  const int server_status = wait_for(server, 60.0);
+  EXPECT_TRUE(WIFEXITED(client_status) && WEXITSTATUS(client_status) == 1) << read_text(client.err);
+  EXPECT_NE(read_text(client.err).find("WINNOW_ERR_SERVER"), std::string::npos) << read_text(client.err);
+  EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) != 0) << read_text(server.err);
+  EXPECT_FALSE(fs::exists(dir / "out" / "checkpoint.wnc")) << read_text(server.err);
+  fs::remove_all(dir);
 }
 
 // The server dies (SIGKILL) mid-run: the client library says which message

@@ -213,5 +213,27 @@ TEST(TransferBudget, FramesAndCheckpointsCopyOnlyWhenWritten) {
   const TransferCounters save = crossed_during([&] { write_checkpoint(dir + "/c.wnc", sys.save()); });
   EXPECT_GE(save.to_host_bytes, n * 7 * sizeof(Vec3));
   EXPECT_EQ(save.to_device_bytes, 0u);
+  // Streamed from the device arrays: the same bytes cross, in chunks.
+  const TransferCounters stream = crossed_during([&] { write_checkpoint(dir + "/s.wnc", sys.state_view()); });
+  EXPECT_EQ(stream.to_host_bytes, save.to_host_bytes);
+  EXPECT_EQ(stream.to_device_bytes, 0u);
   std::filesystem::remove_all(dir);
+}
+
+// The device memory in use is counted at every allocation and release
+// (what the run logs and bench/scale_bed report as device arrays): an
+// array adds its bytes, growing it replaces them, freeing it gives them
+// back; the high-water mark keeps the most held.
+TEST(TransferBudget, DeviceMemoryInUseIsCountedAndGivenBack) {
+  const std::uint64_t before = device_memory_use().in_use_bytes;
+  {
+    DeviceArray<Vec3> a(1000);
+    EXPECT_EQ(device_memory_use().in_use_bytes, before + 1000 * sizeof(Vec3));
+    a.resize(3000);
+    EXPECT_EQ(device_memory_use().in_use_bytes, before + 3000 * sizeof(Vec3));
+    a.resize(10);  // capacity kept: nothing changes hands
+    EXPECT_EQ(device_memory_use().in_use_bytes, before + 3000 * sizeof(Vec3));
+    EXPECT_GE(device_memory_use().peak_bytes, before + 3000 * sizeof(Vec3));
+  }
+  EXPECT_EQ(device_memory_use().in_use_bytes, before);
 }

@@ -18,7 +18,9 @@
  * 0.5), --start-time T (s, default 0: the clock of a server restarted from a
  * checkpoint, whose time it must match), --kill-at-step K (the process kills itself before sending step K's
  * fields: used by the test suite to check how the server copes), --output-every K (after every K-th
- * step, ask the server to write its output, as a CFD code does when it writes a time: OUTPUT).
+ * step, ask the server to write its output, as a CFD code does when it writes a time: OUTPUT), --mesh-scale S
+ * (the mesh spans S times the box along each axis from its lower corner: below 1 it leaves particles outside, which the
+ * server must refuse).
  */
 #include <math.h>
 #include <signal.h>
@@ -38,8 +40,8 @@ static double centres[3 * N], volumes[N];
 static double velocity[3 * N], velocity_gradient[9 * N], pressure_gradient[3 * N];
 static double void_fraction[N], source[3 * N], drag_coefficient[N], particle_velocity[3 * N];
 
-static void make_mesh(void) {
-  const double h[3] = {box[0] / NX, box[1] / NY, box[2] / NZ};
+static void make_mesh(double scale) {
+  const double h[3] = {scale * box[0] / NX, scale * box[1] / NY, scale * box[2] / NZ};
   int c = 0;
   for (int k = 0; k < NZ; ++k)
     for (int j = 0; j < NY; ++j)
@@ -82,9 +84,9 @@ static int fail(winnow_client* c, const char* what, int rc) {
 
 int main(int argc, char** argv) {
   long steps = 100, kill_at = -1, output_every = 0;
-  double u = 0.5, start_time = 0.0;
+  double u = 0.5, start_time = 0.0, mesh_scale = 1.0;
   if (argc < 2) {
-    fprintf(stderr, "usage: %s ADDRESS [--steps N] [--velocity U] [--start-time T] [--kill-at-step K] [--output-every K]\n", argv[0]);
+    fprintf(stderr, "usage: %s ADDRESS [--steps N] [--velocity U] [--start-time T] [--kill-at-step K] [--output-every K] [--mesh-scale S]\n", argv[0]);
     return 2;
   }
   for (int a = 2; a + 1 < argc; a += 2) {
@@ -93,12 +95,13 @@ int main(int argc, char** argv) {
     else if (!strcmp(argv[a], "--start-time")) start_time = atof(argv[a + 1]);
     else if (!strcmp(argv[a], "--kill-at-step")) kill_at = atol(argv[a + 1]);
     else if (!strcmp(argv[a], "--output-every")) output_every = atol(argv[a + 1]);
+    else if (!strcmp(argv[a], "--mesh-scale")) mesh_scale = atof(argv[a + 1]);
     else {
       fprintf(stderr, "prescribed_flow: unknown option %s\n", argv[a]);
       return 2;
     }
   }
-  make_mesh();
+  make_mesh(mesh_scale);
   prescribe_flow(u);
 
   winnow_options options;

@@ -29,7 +29,7 @@ namespace winnow {
 struct ThrustTemporaries {
   using value_type = char;
   char* allocate(std::ptrdiff_t n) { return static_cast<char*>(device_allocate(std::size_t(n))); }
-  void deallocate(char* p, std::size_t) noexcept { device_free(p); }
+  void deallocate(char* p, std::size_t n) noexcept { device_free(p, n); }
 };
 inline ThrustTemporaries& thrust_temporaries() {
   static ThrustTemporaries a;

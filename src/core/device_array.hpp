@@ -18,7 +18,7 @@ class DeviceArray {
   DeviceArray() = default;
   explicit DeviceArray(std::size_t n) { resize(n); }
   explicit DeviceArray(const std::vector<T>& host) { assign(host); }
-  ~DeviceArray() { device_free(data_); }
+  ~DeviceArray() { device_free(data_, capacity_ * sizeof(T)); }
   DeviceArray(const DeviceArray& o) { *this = o; }
   DeviceArray& operator=(const DeviceArray& o) {
     if (this != &o) {
@@ -41,7 +41,7 @@ class DeviceArray {
   // Contents are unspecified after growing; callers fill what they resize.
   void resize(std::size_t n) {
     if (n > capacity_) {
-      device_free(data_);
+      device_free(data_, capacity_ * sizeof(T));
       data_ = static_cast<T*>(device_allocate(n * sizeof(T)));
       capacity_ = n;
     }
@@ -69,7 +69,7 @@ class DeviceArray {
     if (n <= capacity_) return;
     T* grown = static_cast<T*>(device_allocate(n * sizeof(T)));
     copy_device_to_device(grown, data_, bytes());
-    device_free(data_);
+    device_free(data_, capacity_ * sizeof(T));
     data_ = grown;
     capacity_ = n;
   }

@@ -33,7 +33,24 @@ void count(std::atomic<std::uint64_t>& bytes, std::atomic<std::uint64_t>& calls,
   calls.fetch_add(1, std::memory_order_relaxed);
 }
 
+// Device memory in use and its high-water mark (relaxed: a statistic).
+std::atomic<std::uint64_t> in_use{0}, peak{0};
+void count_allocation(std::size_t bytes) {
+  count(counters.allocated_bytes, counters.allocations, bytes);
+  const std::uint64_t now = in_use.fetch_add(bytes, std::memory_order_relaxed) + bytes;
+  std::uint64_t seen = peak.load(std::memory_order_relaxed);
+  while (now > seen && !peak.compare_exchange_weak(seen, now, std::memory_order_relaxed)) {
+  }
+}
+void count_release(void* p, std::size_t bytes) {
+  if (p) in_use.fetch_sub(bytes, std::memory_order_relaxed);
+}
+
 }  // namespace
+
+DeviceMemoryUse device_memory_use() {
+  return {in_use.load(std::memory_order_relaxed), peak.load(std::memory_order_relaxed)};
+}
 
 TransferCounters transfer_counters() {
   TransferCounters t;
@@ -120,11 +137,12 @@ void* device_allocate(std::size_t bytes) {
     check(cudaMallocAsync(&p, bytes, 0), "cudaMallocAsync");
   else
     check(cudaMalloc(&p, bytes), "cudaMalloc");
-  count(counters.allocated_bytes, counters.allocations, bytes);
+  count_allocation(bytes);
   return p;
 }
-void device_free(void* p) noexcept {
+void device_free(void* p, std::size_t bytes) noexcept {
   if (!p) return;
+  count_release(p, bytes);
   if (use_pool())
     cudaFreeAsync(p, 0);
   else
@@ -177,10 +195,13 @@ int backend_parallelism() {
 void* device_allocate(std::size_t bytes) {
   if (bytes == 0) return nullptr;
   void* p = device_arena::allocate(bytes);
-  count(counters.allocated_bytes, counters.allocations, bytes);
+  count_allocation(bytes);
   return p;
 }
-void device_free(void* p) noexcept { device_arena::release(p); }
+void device_free(void* p, std::size_t bytes) noexcept {
+  count_release(p, bytes);
+  device_arena::release(p);
+}
 void open_device_access() { device_arena::open_thread(); }
 void close_device_access() noexcept { device_arena::close_thread(); }
 void open_device_access_all() { device_arena::open_all(); }
@@ -193,10 +214,13 @@ void* device_allocate(std::size_t bytes) {
   const std::size_t rounded = (bytes + 63) / 64 * 64;
   void* p = std::aligned_alloc(64, rounded);
   if (!p) throw std::bad_alloc();
-  count(counters.allocated_bytes, counters.allocations, bytes);
+  count_allocation(bytes);
   return p;
 }
-void device_free(void* p) noexcept { std::free(p); }
+void device_free(void* p, std::size_t bytes) noexcept {
+  count_release(p, bytes);
+  std::free(p);
+}
 bool in_device_arena(const void*) { return false; }
 const char* device_check_mechanism() { return "none"; }
 #endif

@@ -14,7 +14,9 @@
 namespace winnow {
 
 void* device_allocate(std::size_t bytes);
-void device_free(void* p) noexcept;
+// `bytes`: what device_allocate was asked for (it keeps the count of the
+// device memory in use).
+void device_free(void* p, std::size_t bytes) noexcept;
 void copy_host_to_device(void* dst, const void* src, std::size_t bytes);
 void copy_device_to_host(void* dst, const void* src, std::size_t bytes);
 void copy_device_to_device(void* dst, const void* src, std::size_t bytes);
@@ -45,6 +47,13 @@ struct TransferCounters {
 TransferCounters transfer_counters();
 TransferCounters operator-(const TransferCounters& a, const TransferCounters& b);
 TransferCounters operator+(const TransferCounters& a, const TransferCounters& b);
+// Device memory held now by device_allocate's callers, and the most it has
+// held since the process started (on the CPU back end: the part of the
+// process's memory that is "device" arrays; the rest is host code's).
+struct DeviceMemoryUse {
+  std::uint64_t in_use_bytes = 0, peak_bytes = 0;
+};
+DeviceMemoryUse device_memory_use();
 // A copy CCCL makes by itself (a reduction's result read back by the host):
 // the algorithm wrappers report it here so the counters miss nothing.
 void count_implicit_to_host(std::size_t bytes);

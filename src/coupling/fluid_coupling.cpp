@@ -59,16 +59,14 @@ void FluidCoupling::set_mesh(const FluidMesh& mesh, double fluid_time_step) {
 // Before the first fluid field (or after a new mesh) the forces hold no
 // fluid yet and a restart must compute them from its first field, as the run
 // would have: then nothing is saved.
-void FluidCoupling::save(DemState& state) const {
-  FluidForceState& f = state.fluid;
-  f = FluidForceState{};
+void FluidCoupling::add_to(DemStateView& v) const {
+  v.fluid_present = have_fluid_;
   if (!have_fluid_) return;
-  f.present = true;
-  f.host_cell = forces_.host_cell.to_host();
-  f.drag_force = forces_.drag_force.to_host();
-  f.fluid_velocity = forces_.fluid_velocity.to_host();
-  f.drag_coefficient = forces_.drag_coefficient.to_host();
-  f.void_fraction = forces_.void_fraction.to_host();
+  v.host_cell = StateArray::of(forces_.host_cell);
+  v.drag_force = StateArray::of(forces_.drag_force);
+  v.fluid_velocity = StateArray::of(forces_.fluid_velocity);
+  v.drag_coefficient = StateArray::of(forces_.drag_coefficient);
+  v.void_fraction = StateArray::of(forces_.void_fraction);
 }
 
 void FluidCoupling::restore(const FluidForceState& f) {

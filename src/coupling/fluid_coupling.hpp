@@ -84,13 +84,14 @@ class FluidCoupling {
   void evaluate_cells();
   const CellCouplingResult& cell_results() const { return cells_out_; }
 
-  // The per-particle fluid forces, for a checkpoint (state.fluid), and back
-  // after the DEM system has restored the particles, before set_mesh: then
-  // set_mesh keeps them (its cell results carry the sources) and the first
+  // The per-particle fluid forces, for a checkpoint (views of the device
+  // arrays, the fluid part of DemSystem::state_view), and back after the
+  // DEM system has restored the particles, before set_mesh: then set_mesh
+  // keeps them (its cell results carry the sources) and the first
   // set_fluid does not recompute the particles' forces (they are the run's).
   // restore throws std::invalid_argument for arrays that do not match the
   // particles.
-  void save(DemState& state) const;
+  void add_to(DemStateView& view) const;
   void restore(const FluidForceState& state);
 
   void enable_timing(bool on) { timing_ = on; }

@@ -30,8 +30,13 @@ void check_fluid_state(const FluidState& s, std::size_t cells) {
                                             "gradient), but the mesh has {}",
                                             s.velocity.size(), s.velocity_gradient.size(), s.pressure_gradient.size(),
                                             cells));
-  if (!(s.density > 0.0) || !(s.viscosity > 0.0))
-    throw std::invalid_argument(fmt::format("fluid density {} and viscosity {} must be positive", s.density, s.viscosity));
+  // Finite too: an infinite density or viscosity passes "> 0" and turns
+  // every drag force, then every particle, into NaN.
+  if (!(s.density > 0.0) || !std::isfinite(s.density))
+    throw std::invalid_argument(fmt::format("the fluid density {} must be a positive, finite number (kg/m^3)", s.density));
+  if (!(s.viscosity > 0.0) || !std::isfinite(s.viscosity))
+    throw std::invalid_argument(fmt::format("the fluid viscosity {} must be a positive, finite number (Pa s)",
+                                            s.viscosity));
   for (std::size_t c = 0; c < cells; ++c) {
     bool ok = finite(s.velocity[c]) && finite(s.pressure_gradient[c]);
     for (double g : s.velocity_gradient[c].m) ok = ok && std::isfinite(g);

@@ -181,6 +181,33 @@ DemState DemSystem::save() const {
   return s;
 }
 
+DemStateView DemSystem::state_view() const {
+  DemStateView v;
+  v.time = time_;
+  v.steps = steps_;
+  v.time_step = settings_.time_step;
+  v.next_id = next_id_;
+  const Particles& p = particles_;
+  v.pos = StateArray::of(p.pos);
+  v.vel = StateArray::of(p.vel);
+  v.omega = StateArray::of(p.omega);
+  v.force = StateArray::of(p.force);
+  v.torque = StateArray::of(p.torque);
+  v.ext_force = StateArray::of(p.ext_force);
+  v.ext_torque = StateArray::of(p.ext_torque);
+  v.radius = StateArray::of(p.radius);
+  v.mass = StateArray::of(p.mass);
+  v.material = StateArray::of(p.material);
+  v.id = StateArray::of(p.id);
+  list_.add_to(v);
+  wall_contacts_.add_to(v);
+  v.outlet_count.assign(outlet_totals_.count.begin(), outlet_totals_.count.end());
+  v.outlet_mass = outlet_totals_.mass;
+  for (const Wall& w : walls_) v.wall_positions.insert(v.wall_positions.end(), {w.point, w.lo, w.hi});
+  for (const Inserter& ins : inserters_) v.insertion_states.push_back(ins.state());
+  return v;
+}
+
 void DemSystem::restore(const DemState& s) {
   if (s.walls.n_walls != int(walls_.size()))
     throw std::invalid_argument(fmt::format("the checkpoint has {} walls, the case {}", s.walls.n_walls, walls_.size()));

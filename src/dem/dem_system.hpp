@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "dem/contact_forces.hpp"
+#include "dem/dem_state_view.hpp"
 #include "dem/diagnostics.hpp"
 #include "dem/insertion.hpp"
 #include "dem/material.hpp"
@@ -95,6 +96,9 @@ class DemSystem {
   // restore() throws std::invalid_argument if the state does not fit this
   // system (walls, time step).
   DemState save() const;
+  // The same state without copying it, for a checkpoint writer to stream
+  // from the device arrays (valid until the system next changes).
+  DemStateView state_view() const;
   void restore(const DemState& s);
   // Particle state copied to the host, in id order.
   HostParticles particles_by_id() const;

@@ -660,6 +660,22 @@ NeighborListState NeighborList::save() const {
   return s;
 }
 
+void NeighborList::add_to(DemStateView& v) const {
+  v.rebuilds = rebuilds_;
+  v.pos_at_build = StateArray::of(pos_at_build_);
+  v.row_start = StateArray::of(row_start);
+  v.partner = StateArray::of(partner);
+  v.reverse_start = StateArray::of(reverse_start);
+  v.reverse_pair = StateArray::of(reverse_pair);
+  v.reverse_slot = StateArray::of(reverse_slot);
+  v.partner_id = StateArray::of(partner_id);
+  v.shear = StateArray::of(shear);
+  v.rolling_spring = StateArray::of(rolling_spring);
+  v.force_on_j = StateArray::of(force_on_j);
+  v.torque_on_j = StateArray::of(torque_on_j);
+  v.touching = StateArray::of(touching);
+}
+
 void NeighborList::restore(const NeighborListState& s, std::size_t n) {
   const std::size_t m = s.partner.size();
   const bool rows_fit = s.row_start.size() == n + 1 && s.reverse_start.size() == n + 1 && s.pos_at_build.size() == n;

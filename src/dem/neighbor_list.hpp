@@ -35,6 +35,7 @@
 #include "core/vec3.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/dem_state.hpp"
+#include "dem/dem_state_view.hpp"
 #include "dem/particles.hpp"
 #include "dem/periodic_box.hpp"
 #include "dem/wall_contacts.hpp"
@@ -82,6 +83,8 @@ class NeighborList {
 
   // Copies the list as built (for checkpoints) and puts such a copy back.
   NeighborListState save() const;
+  // The same, as views of the device arrays (DemSystem::state_view).
+  void add_to(DemStateView& v) const;
   void restore(const NeighborListState& s, std::size_t n_particles);
 
   double skin() const { return skin_; }

@@ -7,6 +7,7 @@
 #include "core/device_array.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/dem_state.hpp"
+#include "dem/dem_state_view.hpp"
 
 namespace winnow {
 
@@ -30,6 +31,13 @@ class WallContacts {
   void grow(std::size_t n_particles);
   WallContactsView view() { return {history.data(), active.data(), n_walls_, meshes_ ? mesh_slots.data() : nullptr}; }
   WallContactsState save() const { return {n_walls_, history.to_host(), active.to_host(), mesh_slots.to_host()}; }
+  // The same, as views of the device arrays (DemSystem::state_view).
+  void add_to(DemStateView& v) const {
+    v.n_walls = n_walls_;
+    v.wall_history = StateArray::of(history);
+    v.wall_active = StateArray::of(active);
+    v.mesh_slots = StateArray::of(mesh_slots);
+  }
   // Throws std::invalid_argument if the state does not fit n_particles.
   void restore(const WallContactsState& s, std::size_t n_particles);
   int n_walls() const { return n_walls_; }

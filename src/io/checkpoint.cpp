@@ -1,5 +1,6 @@
 #include "io/checkpoint.hpp"
 
+#include "core/device_memory.hpp"
 #include "io/atomic_file.hpp"
 #include "io/memory_usage.hpp"
 
@@ -34,11 +35,12 @@ constexpr std::uint64_t fnv1a64_start = 14695981039346656037ull;
 
 class Writer {
  public:
-  // Records a section; its bytes are written by write_to(), so `v` must
-  // live until then.
+  // Records a section; its bytes are read by write_to(), so the array must
+  // live until then (device arrays are copied to the host a chunk at a time).
+  void section(const char* tag, const StateArray& a) { pending_.push_back({tag, a}); }
   template <class T>
   void section(const char* tag, const std::vector<T>& v) {
-    pending_.push_back({tag, sizeof(T), v.size(), v.data()});
+    section(tag, StateArray::of(v));
   }
   // A temporary is kept here until write_to().
   template <class T>
@@ -49,13 +51,14 @@ class Writer {
   }
   std::size_t bytes() const {
     std::size_t total = sizeof magic + 2 * sizeof(std::uint32_t) + sizeof(std::uint64_t);
-    for (const Pending& p : pending_) total += tag_bytes + 2 * sizeof(std::uint64_t) + p.size * p.count;
+    for (const Pending& p : pending_) total += tag_bytes + 2 * sizeof(std::uint64_t) + p.a.element_size * p.a.count;
     return total;
   }
   // The file: the header (magic, version, section count), each section
   // (tag, element size, count, data), the checksum; streamed, so that a
-  // checkpoint of gigabytes is not held twice in memory. `progress` is
-  // called with the bytes written so far.
+  // checkpoint of gigabytes is not held twice in memory: host arrays are
+  // written where they are, device arrays through one 64 MB host buffer.
+  // `progress` is called with the bytes written so far.
   template <class F>
   void write_to(AtomicFile& f, F&& progress) {
     const std::uint32_t version = checkpoint_format_version, sections = std::uint32_t(pending_.size());
@@ -63,16 +66,24 @@ class Writer {
     put(f, &version, sizeof version);
     put(f, &sections, sizeof sections);
     constexpr std::size_t chunk = std::size_t(64) << 20;
+    std::vector<unsigned char> staging;
     for (const Pending& p : pending_) {
       char t[tag_bytes] = {};  // NUL-padded; tags are at most 15 characters
       std::memcpy(t, p.tag, strnlen(p.tag, tag_bytes - 1));
       put(f, t, tag_bytes);
-      const std::uint64_t size = p.size, count = p.count;
+      const std::uint64_t size = p.a.element_size, count = p.a.count;
       put(f, &size, sizeof size);
       put(f, &count, sizeof count);
-      const auto* data = static_cast<const unsigned char*>(p.data);
-      for (std::size_t at = 0, n = p.size * p.count; at < n; at += chunk) {
-        put(f, data + at, std::min(chunk, n - at));
+      const auto* data = static_cast<const unsigned char*>(p.a.data);
+      for (std::size_t at = 0, n = size * count; at < n; at += chunk) {
+        const std::size_t len = std::min(chunk, n - at);
+        if (p.a.on_device) {
+          staging.resize(std::max(staging.size(), len));
+          copy_device_to_host(staging.data(), data + at, len);
+          put(f, staging.data(), len);
+        } else {
+          put(f, data + at, len);
+        }
         progress(f.written());
       }
     }
@@ -83,8 +94,7 @@ class Writer {
  private:
   struct Pending {
     const char* tag;
-    std::size_t size, count;
-    const void* data;
+    StateArray a;
   };
   void put(AtomicFile& f, const void* p, std::size_t n) {
     f.write(p, n);
@@ -248,50 +258,52 @@ class WriteReport {
 }  // namespace
 
 void write_checkpoint(const std::string& path, const DemState& s, std::FILE* log) {
+  write_checkpoint(path, view_of(s), log);
+}
+
+void write_checkpoint(const std::string& path, const DemStateView& s, std::FILE* log) {
   WriteReport report(log, path);
   Writer w;
   w.section("meta.f64", std::vector<double>{s.time, s.time_step});
-  w.section("meta.i64", std::vector<std::int64_t>{s.steps, s.list.rebuilds, s.walls.n_walls, s.next_id});
-  const HostParticles& p = s.particles;
-  w.section("p.pos", p.pos);
-  w.section("p.vel", p.vel);
-  w.section("p.omega", p.omega);
-  w.section("p.force", p.force);
-  w.section("p.torque", p.torque);
-  w.section("p.ext_force", p.ext_force);
-  w.section("p.ext_torque", p.ext_torque);
-  w.section("p.radius", p.radius);
-  w.section("p.mass", p.mass);
-  w.section("p.material", p.material);
-  w.section("p.id", p.id);
-  const NeighborListState& l = s.list;
-  w.section("nl.pos_at_build", l.pos_at_build);
-  w.section("nl.row_start", l.row_start);
-  w.section("nl.partner", l.partner);
-  w.section("nl.rev_start", l.reverse_start);
-  w.section("nl.rev_pair", l.reverse_pair);
-  w.section("nl.rev_slot", l.reverse_slot);
-  w.section("nl.partner_id", l.partner_id);
-  w.section("nl.shear", l.shear);
-  w.section("nl.rolling", l.rolling_spring);
-  w.section("nl.force_j", l.force_on_j);
-  w.section("nl.torque_j", l.torque_on_j);
-  w.section("nl.touching", l.touching);
-  w.section("w.history", s.walls.history);
-  w.section("w.active", s.walls.active);
-  w.section("w.mesh_slots", s.walls.mesh_slots);
-  w.section("out.count", std::vector<std::int64_t>(s.outlet_count.begin(), s.outlet_count.end()));
+  w.section("meta.i64", std::vector<std::int64_t>{s.steps, s.rebuilds, s.n_walls, s.next_id});
+  w.section("p.pos", s.pos);
+  w.section("p.vel", s.vel);
+  w.section("p.omega", s.omega);
+  w.section("p.force", s.force);
+  w.section("p.torque", s.torque);
+  w.section("p.ext_force", s.ext_force);
+  w.section("p.ext_torque", s.ext_torque);
+  w.section("p.radius", s.radius);
+  w.section("p.mass", s.mass);
+  w.section("p.material", s.material);
+  w.section("p.id", s.id);
+  w.section("nl.pos_at_build", s.pos_at_build);
+  w.section("nl.row_start", s.row_start);
+  w.section("nl.partner", s.partner);
+  w.section("nl.rev_start", s.reverse_start);
+  w.section("nl.rev_pair", s.reverse_pair);
+  w.section("nl.rev_slot", s.reverse_slot);
+  w.section("nl.partner_id", s.partner_id);
+  w.section("nl.shear", s.shear);
+  w.section("nl.rolling", s.rolling_spring);
+  w.section("nl.force_j", s.force_on_j);
+  w.section("nl.torque_j", s.torque_on_j);
+  w.section("nl.touching", s.touching);
+  w.section("w.history", s.wall_history);
+  w.section("w.active", s.wall_active);
+  w.section("w.mesh_slots", s.mesh_slots);
+  w.section("out.count", s.outlet_count);
   w.section("out.mass", s.outlet_mass);
   w.section("w.positions", s.wall_positions);
   std::string joined;
   for (const std::string& ins : s.insertion_states) joined += ins + '\n';
   w.section("ins.state", std::vector<char>(joined.begin(), joined.end()));
-  if (s.fluid.present) {
-    w.section("f.host_cell", s.fluid.host_cell);
-    w.section("f.drag", s.fluid.drag_force);
-    w.section("f.velocity", s.fluid.fluid_velocity);
-    w.section("f.drag_k", s.fluid.drag_coefficient);
-    w.section("f.void_frac", s.fluid.void_fraction);
+  if (s.fluid_present) {
+    w.section("f.host_cell", s.host_cell);
+    w.section("f.drag", s.drag_force);
+    w.section("f.velocity", s.fluid_velocity);
+    w.section("f.drag_k", s.drag_coefficient);
+    w.section("f.void_frac", s.void_fraction);
   }
   const std::size_t bytes = w.bytes();
   report.encoded(bytes);

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "dem/dem_state.hpp"
+#include "dem/dem_state_view.hpp"
 
 namespace winnow {
 
@@ -21,6 +22,9 @@ class CheckpointError : public std::runtime_error {
 // With `log`, a checkpoint of more than 256 MB says so as it goes (a
 // progress line every 2 s, then its size, time and rate).
 void write_checkpoint(const std::string& path, const DemState& state, std::FILE* log = nullptr);
+// The same file, streamed from a running system's arrays
+// (DemSystem::state_view), one 64 MB chunk of host memory at a time.
+void write_checkpoint(const std::string& path, const DemStateView& state, std::FILE* log = nullptr);
 DemState read_checkpoint(const std::string& path);
 // Only the spheres' positions, velocities, spins, radii, materials and ids
 // (the checksum still covers the whole file): what a case that starts from

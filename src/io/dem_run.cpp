@@ -138,7 +138,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
       next_outlet_row = next_multiple(outlet_interval, sys.time(), dt);
     }
     if (c.output.checkpoint_interval > 0.0 && sys.time() >= next_checkpoint - 0.5 * dt && !last) {
-      write_checkpoint(checkpoint, sys.save(), log);
+      write_checkpoint(checkpoint, sys.state_view(), log);
       next_checkpoint = next_multiple(c.output.checkpoint_interval, sys.time(), dt);
     }
     if (s % 32 == 0 && !last && progress.due()) {
@@ -150,16 +150,19 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
   }
   frames.write(sys);
   if (outlet_log) outlet_log->row(sys.time(), sys.outlet_totals());
-  write_checkpoint(checkpoint, sys.save(), log);
+  write_checkpoint(checkpoint, sys.state_view(), log);
   d = sys.diagnostics();
   check_finite(d, sys, c.rayleigh_time);
   progress.finish(sys.time(), sys.step_count(), status(d));
   RunSummary r = summarize(sys, frames, progress, d, dir);
   r.step_copies = in_steps;
   const double run_steps = std::max(1.0, double(total - first_step));
-  std::fprintf(log, "done: %ld steps in %s, %d frames, %ld neighbour-list builds; checkpoint %s; peak memory %s\n",
+  std::fprintf(log,
+               "done: %ld steps in %s, %d frames, %ld neighbour-list builds; checkpoint %s; peak memory %s (device "
+               "arrays at most %s)\n",
                r.steps, format_duration(r.wall_seconds).c_str(), r.frames, r.rebuilds, checkpoint.c_str(),
-               format_bytes(double(peak_resident_bytes())).c_str());
+               format_bytes(double(peak_resident_bytes())).c_str(),
+               format_bytes(double(device_memory_use().peak_bytes)).c_str());
   std::fprintf(log, "device copies in the steps: %.4g bytes up, %.4g bytes down, %.3g copies per step (frames and "
                     "checkpoints not counted)\n",
                double(in_steps.to_device_bytes) / run_steps, double(in_steps.to_host_bytes) / run_steps,

@@ -13,39 +13,79 @@ namespace winnow {
 
 namespace {
 
+// One appended array: `count` values of `type` (components each) taken in
+// place from `data`, or, for connectivity and offsets (data null), the
+// Int64 sequence start, start + step, ... generated as it is written. The
+// writer streams the file array by array, so a frame of millions of
+// spheres holds no second copy of its arrays (issue 15: the old
+// string-built file peaked at about 600 bytes per sphere above the run).
 struct AppendedArray {
   std::string name, type;
   int components;
-  std::string bytes;
+  const void* data;
+  std::size_t count, value_bytes;
+  std::int64_t start = 0, step = 0;
+  std::uint64_t bytes() const { return count * value_bytes; }
 };
 
 template <class T>
-AppendedArray make_array(std::string name, std::string type, int components, const T* data, std::size_t count) {
-  return {std::move(name), std::move(type), components,
-          std::string(reinterpret_cast<const char*>(data), count * sizeof(T))};
+AppendedArray array_of(std::string name, std::string type, int components, const T* data, std::size_t count) {
+  return {std::move(name), std::move(type), components, data, count, sizeof(T)};
 }
 
-std::string header_entry(const AppendedArray& a, std::uint64_t offset) {
-  return fmt::format(
-      "<DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"appended\" offset=\"{}\"/>\n", a.type,
-      a.name, a.components, offset);
+AppendedArray int64_sequence(std::string name, std::size_t count, std::int64_t start, std::int64_t step) {
+  return {std::move(name), "Int64", 1, nullptr, count, sizeof(std::int64_t), start, step};
 }
 
-// One PolyData piece of n points whose cells are all `cells` ("Verts" for
-// particles, "Polys" for triangles), appended raw binary.
-void write_polydata(const std::string& path, std::size_t n, const char* cells,
+// Collects the arrays' XML entries (with their offsets into the appended
+// block), then writes the XML and the block.
+class AppendedFile {
+ public:
+  std::string xml;
+  void add(const AppendedArray& a) {
+    xml += fmt::format(
+        "<DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"appended\" offset=\"{}\"/>\n", a.type,
+        a.name, a.components, offset_);
+    offset_ += sizeof(std::uint64_t) + a.bytes();
+    arrays_.push_back(a);
+  }
+  void write(const std::string& path, const std::string& closing) {
+    AtomicFile f(path);
+    const std::string head = xml + "<AppendedData encoding=\"raw\">\n_";
+    f.write(head.data(), head.size());
+    for (const AppendedArray& a : arrays_) {
+      const std::uint64_t len = a.bytes();
+      f.write(&len, sizeof len);
+      if (a.data) {
+        f.write(a.data, len);
+        continue;
+      }
+      std::vector<std::int64_t> chunk;
+      constexpr std::size_t chunk_values = 1 << 16;
+      for (std::size_t at = 0; at < a.count; at += chunk_values) {
+        chunk.resize(std::min(chunk_values, a.count - at));
+        for (std::size_t k = 0; k < chunk.size(); ++k) chunk[k] = a.start + a.step * std::int64_t(at + k);
+        f.write(chunk.data(), chunk.size() * sizeof(std::int64_t));
+      }
+    }
+    const std::string tail = "\n</AppendedData>\n" + closing;
+    f.write(tail.data(), tail.size());
+    f.commit(Durability::buffered);
+  }
+
+ private:
+  std::uint64_t offset_ = 0;
+  std::vector<AppendedArray> arrays_;
+};
+
+// One PolyData piece of n points whose `n_cells` cells are all `cells`
+// ("Verts" for particles, "Polys" for triangles), appended raw binary.
+void write_polydata(const std::string& path, std::size_t n, std::size_t n_cells, const char* cells,
                     const std::vector<AppendedArray>& point_data, const AppendedArray& points,
                     const AppendedArray& conn, const AppendedArray& offs) {
-  const std::size_t n_cells = offs.bytes.size() / sizeof(std::int64_t);
   const bool verts = std::string(cells) == "Verts";
-  std::string xml;
-  std::string blob;
-  auto add = [&](const AppendedArray& a) {
-    xml += header_entry(a, blob.size());
-    const std::uint64_t len = a.bytes.size();
-    blob.append(reinterpret_cast<const char*>(&len), sizeof(len));
-    blob += a.bytes;
-  };
+  AppendedFile file;
+  std::string& xml = file.xml;
   xml += "<?xml version=\"1.0\"?>\n";
   xml += "<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
   xml += "<PolyData>\n";
@@ -55,18 +95,16 @@ void write_polydata(const std::string& path, std::size_t n, const char* cells,
       n, verts ? n_cells : 0, verts ? 0 : n_cells);
   if (!point_data.empty()) {
     xml += "<PointData Scalars=\"radius\" Vectors=\"velocity\">\n";
-    for (const AppendedArray& a : point_data) add(a);
+    for (const AppendedArray& a : point_data) file.add(a);
     xml += "</PointData>\n";
   }
   xml += "<Points>\n";
-  add(points);
+  file.add(points);
   xml += fmt::format("</Points>\n<{}>\n", cells);
-  add(conn);
-  add(offs);
-  xml += fmt::format("</{}>\n</Piece>\n</PolyData>\n<AppendedData encoding=\"raw\">\n_", cells);
-  xml += blob;
-  xml += "\n</AppendedData>\n</VTKFile>\n";
-  write_file_atomically(path, xml, Durability::buffered);
+  file.add(conn);
+  file.add(offs);
+  xml += fmt::format("</{}>\n</Piece>\n</PolyData>\n", cells);
+  file.write(path, "</VTKFile>\n");
 }
 
 }  // namespace
@@ -74,34 +112,23 @@ void write_polydata(const std::string& path, std::size_t n, const char* cells,
 
 void write_particles_vtp(const std::string& path, const HostParticles& p) {
   const std::size_t n = p.size();
-  std::vector<std::int64_t> connectivity(n), offsets(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    connectivity[i] = std::int64_t(i);
-    offsets[i] = std::int64_t(i + 1);
-  }
   std::vector<AppendedArray> point_data = {
-      make_array("id", "Int64", 1, p.id.data(), n),
-      make_array("type", "Int32", 1, p.material.data(), n),
-      make_array("radius", "Float64", 1, p.radius.data(), n),
-      make_array("velocity", "Float64", 3, p.vel.data(), n),
-      make_array("angular_velocity", "Float64", 3, p.omega.data(), n),
-      make_array("force", "Float64", 3, p.force.data(), n),
+      array_of("id", "Int64", 1, p.id.data(), n),
+      array_of("type", "Int32", 1, p.material.data(), n),
+      array_of("radius", "Float64", 1, p.radius.data(), n),
+      array_of("velocity", "Float64", 3, p.vel.data(), n),
+      array_of("angular_velocity", "Float64", 3, p.omega.data(), n),
+      array_of("force", "Float64", 3, p.force.data(), n),
   };
-  const AppendedArray points = make_array("position", "Float64", 3, p.pos.data(), n);
-  const AppendedArray conn = make_array("connectivity", "Int64", 1, connectivity.data(), n);
-  const AppendedArray offs = make_array("offsets", "Int64", 1, offsets.data(), n);
-  write_polydata(path, n, "Verts", point_data, points, conn, offs);
+  // One vertex cell per particle: connectivity 0, 1, ..., offsets 1, 2, ...
+  write_polydata(path, n, n, "Verts", point_data, array_of("position", "Float64", 3, p.pos.data(), n),
+                 int64_sequence("connectivity", n, 0, 1), int64_sequence("offsets", n, 1, 1));
 }
 
 void write_triangles_vtp(const std::string& path, const std::vector<Vec3>& vertices) {
   const std::size_t n = vertices.size(), cells = n / 3;
-  std::vector<std::int64_t> connectivity(n), offsets(cells);
-  for (std::size_t k = 0; k < n; ++k) connectivity[k] = std::int64_t(k);
-  for (std::size_t c = 0; c < cells; ++c) offsets[c] = std::int64_t(3 * (c + 1));
-  const AppendedArray points = make_array("position", "Float64", 3, vertices.data(), n);
-  const AppendedArray conn = make_array("connectivity", "Int64", 1, connectivity.data(), n);
-  const AppendedArray offs = make_array("offsets", "Int64", 1, offsets.data(), cells);
-  write_polydata(path, n, "Polys", {}, points, conn, offs);
+  write_polydata(path, n, cells, "Polys", {}, array_of("position", "Float64", 3, vertices.data(), n),
+                 int64_sequence("connectivity", n, 0, 1), int64_sequence("offsets", cells, 3, 3));
 }
 
 void write_rectilinear_vtr(const std::string& path, const std::vector<double>& x, const std::vector<double>& y,
@@ -109,13 +136,8 @@ void write_rectilinear_vtr(const std::string& path, const std::vector<double>& x
   if (x.size() < 2 || y.size() < 2 || z.size() < 2)
     throw std::invalid_argument("a rectilinear grid needs at least two faces per axis");
   const std::size_t cells = (x.size() - 1) * (y.size() - 1) * (z.size() - 1);
-  std::string xml, blob;
-  auto add = [&](const AppendedArray& a) {
-    xml += header_entry(a, blob.size());
-    const std::uint64_t len = a.bytes.size();
-    blob.append(reinterpret_cast<const char*>(&len), sizeof(len));
-    blob += a.bytes;
-  };
+  AppendedFile file;
+  std::string& xml = file.xml;
   const std::string extent = fmt::format("0 {} 0 {} 0 {}", x.size() - 1, y.size() - 1, z.size() - 1);
   xml += "<?xml version=\"1.0\"?>\n";
   xml += "<VTKFile type=\"RectilinearGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n";
@@ -124,16 +146,14 @@ void write_rectilinear_vtr(const std::string& path, const std::vector<double>& x
     if (f.components < 1 || f.values.size() != cells * std::size_t(f.components))
       throw std::invalid_argument(fmt::format("cell field {} has {} values for {} cells of {} components", f.name,
                                               f.values.size(), cells, f.components));
-    add(make_array(f.name, "Float64", f.components, f.values.data(), f.values.size()));
+    file.add(array_of(f.name, "Float64", f.components, f.values.data(), f.values.size()));
   }
   xml += "</CellData>\n<Coordinates>\n";
-  add(make_array("x", "Float64", 1, x.data(), x.size()));
-  add(make_array("y", "Float64", 1, y.data(), y.size()));
-  add(make_array("z", "Float64", 1, z.data(), z.size()));
-  xml += "</Coordinates>\n</Piece>\n</RectilinearGrid>\n<AppendedData encoding=\"raw\">\n_";
-  xml += blob;
-  xml += "\n</AppendedData>\n</VTKFile>\n";
-  write_file_atomically(path, xml, Durability::buffered);
+  file.add(array_of("x", "Float64", 1, x.data(), x.size()));
+  file.add(array_of("y", "Float64", 1, y.data(), y.size()));
+  file.add(array_of("z", "Float64", 1, z.data(), z.size()));
+  xml += "</Coordinates>\n</Piece>\n</RectilinearGrid>\n";
+  file.write(path, "</VTKFile>\n");
 }
 
 int PvdSeries::keep_existing_before(double time) {

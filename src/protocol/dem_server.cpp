@@ -87,6 +87,7 @@ class DemServer {
   void receive_mesh(std::vector<ReceivedMessage>& messages);
   void handle_fields(std::int64_t step, std::vector<ReceivedMessage>& messages);
   void send_results(std::int64_t step);
+  void check_results(std::int64_t step) const;
   void fill_summary(int substeps, double seconds);
   void send_all_empty(std::uint16_t type, std::int64_t step, const char* what);
   std::vector<ReceivedMessage> receive_all(const std::string& waiting_for);
@@ -111,6 +112,8 @@ class DemServer {
   bool listening_ = false;
   std::vector<Part> parts_;
   std::uint32_t expected_parts_ = 1;
+  long refused_ = 0;  // connections refused while waiting for the parts
+  long start_step_ = 0;  // the DEM step the server started from (0, or a restart's)
   std::uint32_t capabilities_ = 0;
   std::uint64_t cells_ = 0;
   std::int64_t last_step_ = 0;
@@ -188,8 +191,13 @@ void DemServer::open_listener() {
   if (!options_.address_file.empty()) write_file_atomically(options_.address_file, std::string(listener_.text) + "\n", Durability::buffered);
 }
 
+// The client's name as the log shows it: control bytes (a terminal escape
+// sequence, a newline that would forge a log line) become '?'.
 std::string part_name(const winnow_msg_hello& h) {
-  return fmt::format("client '{}' (part {} of {})", std::string(h.name, h.name_length), h.part, h.parts);
+  std::string name(h.name, h.name_length);
+  for (char& c : name)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return fmt::format("client '{}' (part {} of {})", name, h.part, h.parts);
 }
 
 // Reads and checks the HELLO, fixes or checks the part count and
@@ -233,29 +241,53 @@ void DemServer::check_hello(Part& p, bool first) {
 // HELLO → checks → WELCOME. The first connection fixes the part count and
 // capabilities; the others must agree.
 Part DemServer::greet(int fd, bool first) {
-  // FIELDS is the longest message a client sends: it bounds every length.
-  Part p{LinkConnection(fd, case_.link.timeout, winnow_wire_fields_size(std::uint64_t(case_.link.max_cells)))};
+  // Until WELCOME, nothing longer than a HELLO (or an ERROR) is read, so an
+  // unauthenticated peer cannot make the server allocate more; then FIELDS,
+  // the longest message a client sends, bounds every length.
+  const std::uint64_t greeting = std::max<std::uint64_t>(24 + WINNOW_WIRE_MAX_TOKEN + WINNOW_WIRE_MAX_NAME,
+                                                         8 + WINNOW_WIRE_MAX_TEXT);
+  Part p{LinkConnection(fd, case_.link.timeout, greeting)};
   try {
     check_hello(p, first);
   } catch (const LinkError& e) {
     p.link.send_error(e.code(), e.what());  // the client learns why (it is not in parts_ yet)
     throw;
   }
+  p.link.set_max_payload(winnow_wire_fields_size(std::uint64_t(case_.link.max_cells)));
   std::fprintf(log_, "%s connected\n", p.link.peer().c_str());
   return p;
 }
 
+// Until every part has connected: a connection that fails its greeting (a
+// port scan, garbage, a wrong token, a HELLO that disagrees with the first
+// part) is answered with an ERROR, logged and dropped, and the server goes
+// on listening; the wait for each part stays bounded by [link] timeout,
+// stray connections included.
 void DemServer::accept_parts() {
   expected_parts_ = 1;
+  double deadline = winnow_monotonic_seconds() + case_.link.timeout;
   while (parts_.size() < expected_parts_) {
     int fd = -1;
     winnow_wire_error err{};
-    if (int rc = winnow_accept(&listener_, case_.link.timeout, &fd, &err))
-      throw LinkError(rc, fmt::format("waiting for {} to connect on {}: {}",
+    const double left = std::max(deadline - winnow_monotonic_seconds(), 1e-3);
+    if (int rc = winnow_accept(&listener_, left, &fd, &err))
+      throw LinkError(rc, fmt::format("waiting for {} to connect on {}: {}{}",
                                       parts_.empty() ? std::string("a CFD client")
                                                      : fmt::format("part {} of {}", parts_.size(), expected_parts_),
-                                      listener_.text, err.text));
-    parts_.push_back(greet(fd, parts_.empty()));
+                                      listener_.text, err.text,
+                                      refused_ ? fmt::format(" ({} connection(s) refused meanwhile)", refused_) : ""));
+    try {
+      parts_.push_back(greet(fd, parts_.empty()));
+      deadline = winnow_monotonic_seconds() + case_.link.timeout;
+    } catch (const LinkError& e) {
+      ++refused_;
+      std::fprintf(log_, "refused a connection (%s): %s\n", winnow_status_name(e.code()), e.what());
+      std::fflush(log_);
+      if (parts_.empty()) {  // what a refused first HELLO announced does not count
+        expected_parts_ = 1;
+        capabilities_ = 0;
+      }
+    }
   }
   std::sort(parts_.begin(), parts_.end(), [](const Part& a, const Part& b) { return a.index < b.index; });
 }
@@ -335,10 +367,41 @@ void DemServer::fill_summary(int substeps, double seconds) {
   std::copy(values, values + WINNOW_DEM_SUMMARY_VALUES, summary_);
 }
 
+// What leaves the server is physical: every void fraction in [0, 1] and
+// finite, every source finite. A cell with more solid than its volume
+// means particles the mesh does not cover: each particle counts in its
+// nearest cell, so a bed partly outside the mesh piles into the boundary
+// cells. The server stops rather than send it.
+void DemServer::check_results(std::int64_t step) const {
+  const CellCouplingResult::Host& r = results_;
+  for (std::size_t c = 0; c < r.void_fraction.size(); ++c) {
+    const double e = r.void_fraction[c];
+    const bool finite = std::isfinite(e) && std::isfinite(r.source[c].x) && std::isfinite(r.source[c].y) &&
+                        std::isfinite(r.source[c].z);
+    if (finite && e >= 0.0) continue;
+    std::size_t k = 0;
+    while (k + 1 < parts_.size() && c >= parts_[k + 1].offset) ++k;
+    const std::string where = fmt::format("cell {} of {} (part {}'s cell {})", c, r.void_fraction.size(),
+                                          parts_[k].index, c - parts_[k].offset);
+    if (!finite)
+      throw LinkError(WINNOW_ERR_SERVER, fmt::format("step {}: the coupling results of {} are not finite (void "
+                                                     "fraction {}); the DEM state has gone non-finite",
+                                                     step, where, e));
+    throw LinkError(WINNOW_ERR_DATA,
+                    fmt::format("step {}: {} holds more solid than its volume (void fraction {:.4g}). Most likely "
+                                "particles lie outside the CFD mesh, and each counts in its nearest cell: the mesh "
+                                "must cover every particle (extend it, or remove the particles that leave it with an "
+                                "[[outlet]]); or the cells are too small for the particles ([coupling] cell_mode, "
+                                "docs/case-file.md)",
+                                step, where, e));
+  }
+}
+
 void DemServer::send_results(std::int64_t step) {
   double t = monotonic_seconds();
   results_ = coupling_->cell_results().download();
   times_.download += monotonic_seconds() - t;
+  check_results(step);
   for (Part& p : parts_) {
     winnow_msg_results r{};
     r.cells = p.cells;
@@ -470,8 +533,8 @@ bool DemServer::end_time_reached() const { return sys_.time() >= end_time_ - 0.5
 void DemServer::write_checkpoint_now() {
   if (sys_.step_count() == checkpoint_step_) return;
   checkpoint_step_ = sys_.step_count();
-  DemState state = sys_.save();
-  coupling_->save(state);
+  DemStateView state = sys_.state_view();
+  coupling_->add_to(state);
   write_checkpoint(checkpoint_, state, log_);
 }
 
@@ -507,6 +570,7 @@ int DemServer::run() {
   open_listener();
   progress_ = std::make_unique<Progress>(options_.progress_end_time > 0.0 ? options_.progress_end_time : end_time_,
                                          case_.output.progress_interval, log_);
+  start_step_ = sys_.step_count();
   try {
     accept_parts();
     winnow_listener_close(&listener_);
@@ -552,20 +616,41 @@ int DemServer::run() {
     std::fflush(log_);
     std::fprintf(stderr, "\nwinnow dem serve: error: %s\n", e.what());
     for (Part& p : parts_) p.link.send_error(e.code(), e.what());
-    write_checkpoint_now();
-    std::fprintf(stderr, "winnow dem serve: the DEM state at t = %.9g s (step %ld) is in %s\n", sys_.time(),
-                 sys_.step_count(), checkpoint_.c_str());
+    if (e.code() == WINNOW_ERR_SERVER) {
+      std::fprintf(stderr, "winnow dem serve: no checkpoint written of a state that is not finite; the last one "
+                           "written, if any, is in %s\n",
+                   checkpoint_.c_str());
+    } else if (sys_.step_count() != start_step_) {
+      write_checkpoint_now();
+      std::fprintf(stderr, "winnow dem serve: the DEM state at t = %.9g s (step %ld) is in %s\n", sys_.time(),
+                   sys_.step_count(), checkpoint_.c_str());
+    } else {
+      // Nothing ran: the state is the one the server started from. A
+      // checkpoint written now would lack the fluid forces a restart
+      // checkpoint holds (no fields have arrived), so the one there stays.
+      std::fprintf(stderr, "winnow dem serve: no step was served; no checkpoint written (%s left as it was)\n",
+                   checkpoint_.c_str());
+    }
     write_timing_summary();
     return kServeLinkFailed;
+  } catch (const std::exception& e) {
+    // The DEM itself failed (an unstable run: particles gone non-finite):
+    // the client learns why instead of finding the connection closed. No
+    // checkpoint of such a state; the caller reports the error.
+    for (Part& p : parts_) p.link.send_error(WINNOW_ERR_SERVER, e.what());
+    write_timing_summary();
+    throw;
   }
   write_frame();
   if (outlet_log_) outlet_log_->row(sys_.time(), sys_.outlet_totals());
   write_checkpoint_now();
   progress_->finish(sys_.time(), sys_.step_count(), fmt::format("CFD step {}", last_step_));
   write_timing_summary();
-  std::fprintf(log_, "done: %ld DEM steps, %ld CFD steps, %d frames; checkpoint %s; peak memory %s\n",
+  std::fprintf(log_, "done: %ld DEM steps, %ld CFD steps, %d frames; checkpoint %s; peak memory %s (device arrays at "
+                     "most %s)\n",
                sys_.step_count(), last_step_, frames_->frames(), checkpoint_.c_str(),
-               format_bytes(double(peak_resident_bytes())).c_str());
+               format_bytes(double(peak_resident_bytes())).c_str(),
+               format_bytes(double(device_memory_use().peak_bytes)).c_str());
   if (copied_steps_ > 0)
     std::fprintf(log_, "device copies per CFD step (fields in, sub-steps, results out; output not counted): %.4g "
                        "bytes up, %.4g bytes down, %.3g copies\n",

@@ -40,6 +40,8 @@ class LinkConnection {
   // "client 'name' (part p of n)", for messages; set after HELLO.
   void set_peer(const std::string& description) { peer_ = description; }
   const std::string& peer() const { return peer_; }
+  // The longest payload receive() accepts (checked before it allocates).
+  void set_max_payload(std::uint64_t bytes) { max_payload_ = bytes; }
 
   // Waits for the next message; `waiting_for` (e.g. "FIELDS of step 12")
   // goes into the error text. An ERROR from the peer becomes a LinkError

@@ -547,16 +547,17 @@ int winnow_send_message(int fd, const winnow_wire_message* m, double timeout_sec
 
 /* ---- receiving ------------------------------------------------------------- */
 
-/* Reads exactly `size` bytes into buf. *got counts what arrived (also on
- * failure). WINNOW_OK, _CLOSED (orderly close or reset: no text, the caller
- * words it), _TIMEOUT (no text), _IO. */
-static int read_exact(int fd, uint8_t* buf, uint64_t size, double timeout_seconds, uint64_t* got,
-                      winnow_wire_error* err) {
+/* Reads exactly `size` bytes into buf before `deadline` (one for the whole
+ * message: a peer that trickles a byte now and then cannot hold a reader
+ * past its timeout). *got counts what arrived (also on failure).
+ * WINNOW_OK, _CLOSED (orderly close or reset: no text, the caller words
+ * it), _TIMEOUT (no text), _IO. */
+static int read_exact(int fd, uint8_t* buf, uint64_t size, double deadline, uint64_t* got, winnow_wire_error* err) {
   *got = 0;
   while (*got < size) {
     uint64_t want = size - *got;
     ssize_t n;
-    int rc = wait_until(fd, POLLIN, now_seconds() + timeout_seconds, err);
+    int rc = wait_until(fd, POLLIN, deadline, err);
     if (rc) return rc;
     n = recv(fd, buf + *got, want > (uint64_t)SSIZE_MAX ? (size_t)SSIZE_MAX : (size_t)want, MSG_DONTWAIT);
     if (n > 0) {
@@ -578,8 +579,8 @@ static int header_failed(int rc, uint64_t got, double timeout_seconds, winnow_wi
                 WINNOW_WIRE_HEADER_SIZE);
   if (rc == WINNOW_ERR_TIMEOUT && got == 0) return fail(err, rc, "no message within %g s", timeout_seconds);
   if (rc == WINNOW_ERR_TIMEOUT)
-    return fail(err, rc, "no data for %g s after %" PRIu64 " of %d header bytes", timeout_seconds, got,
-                WINNOW_WIRE_HEADER_SIZE);
+    return fail(err, rc, "the message did not arrive within %g s (%" PRIu64 " of %d header bytes had)",
+                timeout_seconds, got, WINNOW_WIRE_HEADER_SIZE);
   return rc;
 }
 
@@ -593,8 +594,9 @@ static int payload_failed(int rc, const winnow_wire_header* h, uint64_t got, dou
                 ") had arrived",
                 have, total, name, h->step);
   if (rc == WINNOW_ERR_TIMEOUT)
-    return fail(err, rc, "no data for %g s after %" PRIu64 " of %" PRIu64 " bytes of %s (step %" PRId64 ")",
-                timeout_seconds, have, total, name, h->step);
+    return fail(err, rc,
+                "%s (step %" PRId64 ") did not arrive within %g s: %" PRIu64 " of its %" PRIu64 " bytes had",
+                name, h->step, timeout_seconds, have, total);
   return rc;
 }
 
@@ -621,13 +623,14 @@ int winnow_receive_message_into(int fd, uint64_t max_payload, double timeout_sec
                                 uint8_t** buffer, size_t* capacity, winnow_wire_error* err) {
   uint8_t head[WINNOW_WIRE_HEADER_SIZE];
   uint64_t got;
-  int rc = read_exact(fd, head, sizeof head, timeout_seconds, &got, err);
+  const double deadline = now_seconds() + timeout_seconds;
+  int rc = read_exact(fd, head, sizeof head, deadline, &got, err);
   if (rc) return header_failed(rc, got, timeout_seconds, err);
   /* Checked before anything is allocated (docs/protocol.md, "Framing"). */
   if ((rc = winnow_wire_decode_header(head, max_payload, h, err))) return rc;
   if (h->length == 0) return ok(err);
   if ((rc = reserve(buffer, capacity, h->length, h, err))) return rc;
-  rc = read_exact(fd, *buffer, h->length, timeout_seconds, &got, err);
+  rc = read_exact(fd, *buffer, h->length, deadline, &got, err);
   return rc ? payload_failed(rc, h, got, timeout_seconds, err) : ok(err);
 }
 

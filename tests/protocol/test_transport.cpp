@@ -352,7 +352,36 @@ TEST(TransportTimeout, ReceiveGivesUpInTime) {
   winnow_wire_encode_header(&out, head);
   write_raw(p.client, head, sizeof head);
   EXPECT_EQ(winnow_receive_message(p.server, 1024, 0.3, &h, &payload, &err), WINNOW_ERR_TIMEOUT);
-  EXPECT_TRUE(contains(err.text, "after 40 of 96 bytes of FIELDS (step 5)")) << err.text;
+  EXPECT_TRUE(contains(err.text, "FIELDS (step 5) did not arrive within 0.3 s: 40 of its 96 bytes had")) << err.text;
+}
+
+// The timeout bounds the whole message: a peer that sends a byte every
+// 0.1 s (each wait alone far shorter than the 0.5 s timeout) is cut off
+// 0.5 s after the message began, not kept alive byte by byte.
+TEST(TransportTimeout, TrickledMessageIsBoundedAsAWhole) {
+  Pair p;
+  connect_pair("tcp://127.0.0.1:0", p);
+  winnow_wire_header out{1, WINNOW_MSG_FIELDS, 0, 64, 5};
+  uint8_t head[WINNOW_WIRE_HEADER_SIZE + 64] = {0};
+  winnow_wire_encode_header(&out, head);
+  std::thread trickle([&] {
+    for (std::size_t i = 0; i < sizeof head; ++i) {
+      if (send(p.client, head + i, 1, MSG_NOSIGNAL) != 1) return;  // the reader gave up and closed
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  });
+  winnow_wire_header h{};
+  uint8_t* payload = nullptr;
+  winnow_wire_error err{};
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(winnow_receive_message(p.server, 1024, 0.5, &h, &payload, &err), WINNOW_ERR_TIMEOUT);
+  const double took = seconds_since(start);
+  EXPECT_GE(took, 0.49);
+  EXPECT_LT(took, 1.5);  // the 96 bytes would take 9.6 s
+  EXPECT_TRUE(contains(err.text, "did not arrive within 0.5 s")) << err.text;
+  winnow_socket_close(p.server);
+  p.server = -1;
+  trickle.join();
 }
 
 TEST(TransportTimeout, SendGivesUpWhenThePeerDoesNotRead) {
