@@ -24,6 +24,7 @@ add_library(winnow_dem STATIC
   dem/time_step.cpp
   dem/mesh_walls.cpp
   dem/dem_state_view.cpp
+  core/machine_memory.cpp
   coupling/cell_locator.cpp
   coupling/fluid_field.cpp
   coupling/fluid_coupling.cpp
@@ -56,7 +57,9 @@ add_library(winnow_io STATIC
   io/outlet_log.cpp
   io/stl_reader.cpp
   io/timing_report.cpp
-  io/memory_usage.cpp)
+  io/memory_usage.cpp
+  io/memory_estimate.cpp
+  io/placement_check.cpp)
 target_include_directories(winnow_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_io PUBLIC winnow_dem tomlplusplus::tomlplusplus fmt::fmt)
 winnow_target_defaults(winnow_io)

@@ -11,6 +11,7 @@
 #include "dem/time_step.hpp"
 #include "io/case_file.hpp"
 #include "io/checkpoint.hpp"
+#include "io/placement_check.hpp"
 #include "io/cfd_case.hpp"
 #include "io/dem_run.hpp"
 #include "io/toml_reader.hpp"
@@ -391,6 +392,25 @@ type = "periodic"
       << tiny;
   const std::string huge = cfd_error(replace(cfd, "time_step = 1e-4", "time_step = 1.0"));
   EXPECT_NE(huge.find("longer than end_time 0.01 s: the run would take no step"), std::string::npos) << huge;
+  // A grid no machine holds is refused before it is allocated (issue 16:
+  // it ended in std::bad_alloc after 15 s), with the estimate.
+  const std::string grid = cfd_error(replace(cfd, "cells = [4, 5, 8]", "cells = [100000, 100000, 100000]"));
+  EXPECT_NE(grid.find("[cfd] cells: makes 1e+15 cells, which needs about 1.5e+09 GB of memory"), std::string::npos)
+      << grid;
+  EXPECT_NE(grid.find("more than this machine's"), std::string::npos) << grid;
+}
+
+// So is a lattice of 10^15 spheres (at about 1.9 kB a sphere, as measured
+// on the large bed: docs/performance.md).
+TEST(CaseFile, CasesLargerThanThisMachineAreRefusedBeforeAllocating) {
+  std::string text = valid_case;
+  text += "[[lattice]]\nmaterial = \"glass\"\ndiameter = 0.001\ncount = [100000, 100000, 100000]\n"
+          "spacing = 0.002\norigin = [0.01, 0.01, 0.01]\n";
+  const std::string err = error_of(text);
+  EXPECT_NE(err.find("[[lattice]] #1 count: makes 1e+15 spheres in all, which needs about 1.9e+09 GB"),
+            std::string::npos)
+      << err;
+  EXPECT_NE(err.find("more than this machine's"), std::string::npos) << err;
 }
 
 // Steps that overflow the step count or never happen are refused before
@@ -486,4 +506,40 @@ TEST(CaseFile, WallsAcrossAPeriodicAxisAreRefused) {
   const std::string tilted = error_of(replace(with_floor_across_y(), "normal = [0.0, 1.0, 0.0]",
                                               "normal = [0.1, 1.0, 0.0]") + domain);
   EXPECT_NE(tilted.find("this plane crosses the periodic x axis"), std::string::npos) << tilted;
+}
+
+// Particles that start where the walls do not hold them are counted per
+// [[wall]] and named (issue 16: a lattice wholly outside the box ran without
+// a word): 8 of a lattice of 8 outside the box, 2 inside a solid box, 1
+// radially outside a cylinder it belongs in; the case as given has none.
+TEST(CaseFile, ParticlesOutsideTheirWallsAreCountedPerWall) {
+  EXPECT_TRUE(placement_warnings(read_dem_case(write_case(valid_case))).empty());
+  std::string text = valid_case;
+  text += R"([[lattice]]
+material = "glass"
+diameter = 0.004
+count = [2, 2, 2]
+spacing = 0.005
+origin = [0.2, 0.2, 0.2]
+[[wall]]
+type = "solid_box"
+material = "glass"
+min = [0.04, 0.04, 0.04]
+max = [0.07, 0.07, 0.07]
+[[wall]]
+type = "cylinder"
+material = "glass"
+center = [0.05, 0.05, 0.05]
+axis = [0.0, 0.0, 1.0]
+radius = 0.0505
+)";
+  const std::vector<std::string> lines = placement_warnings(read_dem_case(write_case(text)));
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_NE(lines[0].find("8 of 10 particles start outside the box of [[wall]] #1 (the first, id 2, at (0.2, 0.2, 0.2)"),
+            std::string::npos)
+      << lines[0];
+  EXPECT_NE(lines[1].find("2 of 10 particles start inside the solid box of [[wall]] #2"), std::string::npos) << lines[1];
+  // The lattice's corner nearest the axis is 0.2121 m from it, the farthest
+  // 0.2192 m: all 8 lie outside the 0.0505 m cylinder.
+  EXPECT_NE(lines[2].find("8 of 10 particles start outside the cylinder of [[wall]] #3"), std::string::npos) << lines[2];
 }

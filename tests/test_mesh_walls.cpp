@@ -417,7 +417,17 @@ TEST(MeshWalls, StlReadsAsciiAndBinaryWithTransformsAndRefusesBadFiles) {
   std::filesystem::resize_file(binary, 84 + 50 + 20);  // truncated in the second triangle
   EXPECT_NE(error_of(binary).find("truncated"), std::string::npos) << error_of(binary);
   EXPECT_NE(error_of((dir / "winnow_no_such.stl").string()).find("cannot open"), std::string::npos);
-  for (const std::string& p : {ascii, binary, bad}) std::remove(p.c_str());
+  // Endless or unbounded inputs are refused before they are read: a device
+  // (/dev/zero never ends), a folder, and a file above the 2 GiB bound (a
+  // sparse file: its size, not its bytes, is what is checked).
+  EXPECT_NE(error_of("/dev/zero").find("not a regular file"), std::string::npos) << error_of("/dev/zero");
+  EXPECT_NE(error_of(dir.string()).find("not a regular file"), std::string::npos) << error_of(dir.string());
+  const std::string huge = (dir / "winnow_t_huge.stl").string();
+  std::FILE* h = std::fopen(huge.c_str(), "w");
+  std::fclose(h);
+  std::filesystem::resize_file(huge, (std::uintmax_t(2) << 30) + 1);
+  EXPECT_NE(error_of(huge).find("more than the 2147483648"), std::string::npos) << error_of(huge);
+  for (const std::string& p : {ascii, binary, bad, huge}) std::remove(p.c_str());
 }
 
 // A [[mesh]] table loads its STL relative to the case file with the

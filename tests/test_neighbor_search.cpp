@@ -505,3 +505,36 @@ TEST(NeighborList, BorderlinePairsAreDecidedByExactArithmetic) {
   EXPECT_GT(inside, 20);
   EXPECT_GT(outside, 20);
 }
+
+// A list too long to index (more than 2^31 - 1 pairs) or to hold in the
+// memory there is (here: 10^6 pairs at 173 bytes in 100 MB) is refused
+// before it is allocated, with the count and the cause (the skin); one that fits is
+// not. (A skin of 1e300 lists every pair; such a list on a large bed would
+// otherwise overflow the int row index or end in std::bad_alloc.)
+TEST(NeighborList, PairCountBeyondWhatFitsIsRefusedNamingTheSkin) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 2500.0, 0.5, 0.3));
+  for (int i = 0; i < 4; ++i) s.add_sphere({0.01 * i, 0.0, 0.0}, {}, 1e-3);
+  s.settings.time_step = 1e-6;
+  DemSystem sys = s.make();
+  const NeighborList& list = sys.neighbors();
+  for (const std::int64_t pairs : {std::int64_t(3000000000), std::int64_t(1000000000000)}) {
+    try {
+      list.check_pair_count(sys.particles(), pairs);
+      ADD_FAILURE() << pairs << " pairs accepted";
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(std::to_string(pairs) + " pairs"), std::string::npos) << what;
+      EXPECT_NE(what.find("[neighbor] skin"), std::string::npos) << what;
+    }
+  }
+  // Within the index but not within 100 MB: 10^6 pairs at 173 bytes.
+  try {
+    list.check_pair_count(sys.particles(), 1000000, 1e8);
+    ADD_FAILURE() << "10^6 pairs accepted in 100 MB";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs about 0.173 GB of memory"), std::string::npos) << e.what();
+  }
+  EXPECT_NO_THROW(list.check_pair_count(sys.particles(), 1000000, 1e9));
+  EXPECT_NO_THROW(list.check_pair_count(sys.particles(), 1000));
+}

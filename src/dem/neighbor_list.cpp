@@ -4,11 +4,13 @@
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
+#include <limits>
 #include <stdexcept>
 
 #include "core/algorithms.hpp"
 #include "core/device_flag.hpp"
 #include "core/exact_math.hpp"
+#include "core/machine_memory.hpp"
 #include "core/parallel_for.hpp"
 #include "core/permute.hpp"
 
@@ -488,6 +490,31 @@ void NeighborList::build_cell_table(const Particles& p, std::size_t n_keep) {
   lower_bound_of_each(bucket, std::size_t(n_cells), int(buckets + 1), bucket_start_.data());
 }
 
+// Before the list is allocated: its rows are int-indexed, and each pair
+// costs about 173 bytes at a rebuild (partner, ids, springs, the reverse
+// order, force on j, touching: 117; the old list's ids and springs being
+// carried over: 56). A skin far larger than the particles lists nearly
+// every pair; say so rather than overflow or run out of memory.
+void NeighborList::check_pair_count(const Particles& p, std::int64_t pairs, double memory) const {
+  constexpr double bytes_per_pair = 173.0;
+  const double per_particle = double(pairs) / double(std::max<std::size_t>(p.size(), 1));
+  const std::string cause = fmt::format(
+      "the skin ({:.4g} m) is large against the particles (the finest level's cells are {:.4g} m): a skin of a "
+      "fraction of the diameter is usual ([neighbor] skin, docs/case-file.md)",
+      skin_, levels_.count ? levels_.cell[0] : 0.0);
+  if (pairs > std::int64_t(std::numeric_limits<int>::max()))
+    throw std::runtime_error(fmt::format("the neighbour list would hold {} pairs ({:.0f} per particle), more than "
+                                         "the {} a list can index; {}",
+                                         pairs, per_particle, std::numeric_limits<int>::max(), cause));
+  const std::string shortfall =
+      memory_shortfall(double(pairs) * bytes_per_pair, fmt::format("{} pairs, {:.0f} per particle, with their "
+                                                                   "contact history",
+                                                                   pairs, per_particle),
+                        memory);
+  if (!shortfall.empty())
+    throw std::runtime_error(fmt::format("the neighbour list {}; {}", shortfall, cause));
+}
+
 void NeighborList::count_and_fill(Particles& p) {
   const std::size_t n = p.size();
   const LevelGrid grid{p.pos.data(),       p.radius.data(),      keys_.data(), cell_start_.data(),
@@ -501,6 +528,9 @@ void NeighborList::count_and_fill(Particles& p) {
     counts[i] = c;
   });
   counts_.resize(n);
+  check_pair_count(p, transform_reduce_index(
+                          n, [=] WINNOW_HD(std::size_t i) { return std::int64_t(counts[i]); }, std::int64_t(0),
+                          [] WINNOW_HD(std::int64_t a, std::int64_t b) { return a + b; }));
   row_start.resize(n + 1);
   const int total = exclusive_scan(counts_.data(), row_start.data(), n);
   copy_host_to_device(row_start.data() + n, &total, sizeof(int));

@@ -127,6 +127,9 @@ class NeighborList {
   void plan_levels(const Particles& p, const std::uint8_t* remove, Vec3 lo, Vec3 hi, double r_min, double r_max);
   void build_cell_table(const Particles& p, std::size_t n_keep);
   void count_and_fill(Particles& p);
+  // Throws std::runtime_error if `pairs` cannot be indexed or held in
+  // `memory` bytes (default: this machine's), naming the skin.
+  void check_pair_count(const Particles& p, std::int64_t pairs, double memory = 0.0) const;
   void carry_history(const DeviceArray<int>& old_row_start, const DeviceArray<std::int64_t>& old_partner_id,
                      const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling, const Particles& p);
   void build_reverse(std::size_t n);

@@ -8,6 +8,7 @@
 
 #include "dem/time_step.hpp"
 #include "io/checkpoint.hpp"
+#include "io/memory_estimate.hpp"
 #include "io/stl_reader.hpp"
 #include "io/toml_reader.hpp"
 
@@ -155,6 +156,7 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
       if (type == "box") {
         read_rotation(r, w.motion, 0.5 * (lo + hi));
         for (const Wall& plane : box_planes(lo, hi, material, w.motion)) c.walls.push_back(plane);
+        c.containers.push_back({int(k + 1), lo, hi});
       } else {
         if (r.has("angular_velocity"))
           r.fail("angular_velocity", "a solid_box stays axis-aligned and may only translate; use a [[mesh]] to rotate one");
@@ -165,6 +167,7 @@ void read_walls(TableReader& top, DemCase& c, const MaterialIndex& index) {
       }
     }
     refuse_walls_across_periodic_axes(r, c, first_wall, type == "box" ? "box" : type);
+    c.wall_table.resize(c.walls.size(), int(k + 1));
     r.finish();
   }
 }
@@ -400,6 +403,7 @@ void read_insertions(TableReader& top, DemCase& c, const MaterialIndex& index) {
       s.count = long(std::llround(f * d.x * d.y * d.z / volume));
       if (s.count < 1) r.fail("solid_fraction", "gives less than one sphere in this region");
     }
+    if (s.count > 0) check_spheres_fit(r, r.has("count") ? "count" : "solid_fraction", double(s.count));
     if (r.has("rate")) s.rate = r.number("rate", std::nullopt, positive());
     if (r.has("mass_rate")) {
       s.mass_rate = r.number("mass_rate", std::nullopt, positive());
@@ -418,6 +422,7 @@ void read_lattices(TableReader& top, DemCase& c, const MaterialIndex& index) {
     const int mat = material_ref(r, index);
     const double radius = read_radius(r);
     const std::array<long, 3> n = r.int3("count", 1);
+    check_spheres_fit(r, "count", double(c.particles.size()) + double(n[0]) * double(n[1]) * double(n[2]));
     const double spacing = r.number("spacing", std::nullopt, positive());
     const Vec3 origin = r.vec3("origin");
     const double jitter = r.number("jitter", 0.0, non_negative());

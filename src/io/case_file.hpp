@@ -27,12 +27,21 @@ struct LinkSettings {
   std::int64_t max_cells = 16777216;         // bounds every message length
 };
 
+// A [[wall]] type = "box" as the case gives it (the container's six planes
+// are in DemCase::walls): particles belong inside it.
+struct ContainerBox {
+  int table = 0;  // the [[wall]] table's number, from 1
+  Vec3 lo, hi;
+};
+
 struct DemCase {
   std::string file;
   std::string name;  // case folder name, used in messages
   std::vector<Material> materials;
   std::vector<PairOverride> overrides;
   std::vector<Wall> walls;
+  std::vector<int> wall_table;  // the [[wall]] table (from 1) each wall came from
+  std::vector<ContainerBox> containers;
   std::vector<std::string> outlet_names;  // settings.outlets holds the geometry
   HostParticles particles;
   DemSettings settings;  // time step already chosen and checked

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "dem/time_step.hpp"
+#include "io/memory_estimate.hpp"
 #include "io/toml_reader.hpp"
 
 namespace winnow {
@@ -126,6 +127,7 @@ void read_boundaries(TableReader& cfd_table, CfdCase& c, const std::string& file
 void read_grid(TableReader& r, CfdCase& c) {
   const Vec3 lo = r.vec3("min"), hi = r.vec3("max");
   const std::array<long, 3> n = r.int3("cells", 1);
+  check_cells_fit(r, "cells", double(n[0]) * double(n[1]) * double(n[2]));
   const Vec3 stretch = r.vec3("stretch", Vec3{});
   const double l[3] = {lo.x, lo.y, lo.z}, h[3] = {hi.x, hi.y, hi.z}, b[3] = {stretch.x, stretch.y, stretch.z};
   for (int a = 0; a < 3; ++a) {

@@ -10,6 +10,7 @@
 
 #include "core/device_memory.hpp"
 #include "io/checkpoint.hpp"
+#include "io/placement_check.hpp"
 #include "io/frame_writer.hpp"
 #include "io/outlet_log.hpp"
 #include "io/memory_usage.hpp"
@@ -107,6 +108,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
                  sys.step_count());
   } else {
     check_initial_overlap(sys, log);
+    for (const std::string& line : placement_warnings(c)) std::fprintf(log, "%s\n", line.c_str());
   }
   const std::string checkpoint = (std::filesystem::path(dir) / "checkpoint.wnc").string();
   const long first_step = sys.step_count();

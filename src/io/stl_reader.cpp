@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -14,10 +15,30 @@ namespace winnow {
 
 namespace {
 
+// The largest STL file read: 2 GiB is 43 million triangles in binary,
+// far beyond any wall a DEM run resolves; a device (/dev/zero) or a FIFO
+// has no size and is refused before it is read.
+constexpr std::uintmax_t kMaxStlBytes = std::uintmax_t(2) << 30;
+
 std::string slurp(const std::string& path) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status))
+    throw StlError(fmt::format("{}: cannot open the STL file: {}", path, ec ? ec.message() : "no such file"));
+  if (!std::filesystem::is_regular_file(status))
+    throw StlError(fmt::format("{}: not a regular file (a device, a FIFO or a folder cannot be an STL file)", path));
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) throw StlError(fmt::format("{}: cannot read the STL file's size: {}", path, ec.message()));
+  if (size > kMaxStlBytes)
+    throw StlError(fmt::format("{}: {} bytes, more than the {} an STL file may have here (43 million binary "
+                               "triangles): coarsen the surface",
+                               path, size, kMaxStlBytes));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw StlError(fmt::format("{}: cannot open the STL file: {}", path, std::strerror(errno)));
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  std::string data(size, '\0');
+  if (!in.read(data.data(), std::streamsize(size)))
+    throw StlError(fmt::format("{}: could not read its {} bytes: {}", path, size, std::strerror(errno)));
+  return data;
 }
 
 bool looks_binary(const std::string& data) {

@@ -14,6 +14,7 @@
 #include "coupling/fluid_coupling.hpp"
 #include "io/atomic_file.hpp"
 #include "io/checkpoint.hpp"
+#include "io/placement_check.hpp"
 #include "io/frame_writer.hpp"
 #include "io/outlet_log.hpp"
 #include "io/memory_usage.hpp"
@@ -567,6 +568,8 @@ void DemServer::write_output(bool force) {
 }
 
 int DemServer::run() {
+  if (sys_.step_count() == 0)
+    for (const std::string& line : placement_warnings(case_)) std::fprintf(log_, "%s\n", line.c_str());
   open_listener();
   progress_ = std::make_unique<Progress>(options_.progress_end_time > 0.0 ? options_.progress_end_time : end_time_,
                                          case_.output.progress_interval, log_);
