@@ -122,7 +122,8 @@ inline std::map<std::pair<std::int64_t, std::int64_t>, ContactHistory> history_b
   for (std::size_t i = 0; i < p.size(); ++i)
     for (int k = rows[i]; k < rows[i + 1]; ++k) {
       const std::int64_t a = p.id[i], b = p.id[std::size_t(partner[std::size_t(k)])];
-      ContactHistory h{shear[std::size_t(k)], rolling[std::size_t(k)]};
+      // Rolling springs are held only for the elastic-plastic model.
+      ContactHistory h{shear[std::size_t(k)], rolling.empty() ? Vec3{} : rolling[std::size_t(k)]};
       if (norm2(h.shear) == 0.0) continue;
       if (a > b) {  // as seen from the particle with the smaller id
         h.shear = -h.shear;

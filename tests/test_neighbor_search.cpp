@@ -538,3 +538,29 @@ TEST(NeighborList, PairCountBeyondWhatFitsIsRefusedNamingTheSkin) {
   EXPECT_NO_THROW(list.check_pair_count(sys.particles(), 1000000, 1e9));
   EXPECT_NO_THROW(list.check_pair_count(sys.particles(), 1000));
 }
+
+// Rolling springs are held per pair only for the elastic-plastic rolling
+// model (the only one that reads them: 24 bytes a pair saved otherwise),
+// and a list with them restores into a system without them, which drops
+// them.
+TEST(NeighborList, RollingSpringsOnlyForTheModelThatReadsThem) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 2500.0, 0.5, 0.3, 0.05));
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) s.add_sphere({0.0021 * i, 0.0021 * j, 0.0}, {}, 1e-3);
+  s.settings.time_step = 1e-6;
+  s.settings.contact.rolling = RollingModel::elastic_plastic;
+  DemSystem epsd = s.make();
+  epsd.run(3);
+  ASSERT_GT(epsd.neighbors().pair_count(), 0u);
+  EXPECT_EQ(epsd.neighbors().rolling_spring.size(), epsd.neighbors().pair_count());
+  s.settings.contact.rolling = RollingModel::constant_torque;
+  DemSystem ct = s.make();
+  ct.run(3);
+  EXPECT_EQ(ct.neighbors().pair_count(), epsd.neighbors().pair_count());
+  EXPECT_EQ(ct.neighbors().rolling_spring.size(), 0u);
+  DemSystem from_epsd = s.make();
+  EXPECT_NO_THROW(from_epsd.restore(epsd.save()));
+  EXPECT_EQ(from_epsd.neighbors().rolling_spring.size(), 0u);
+  from_epsd.run(2);
+}

@@ -30,7 +30,8 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
       const double dist2 = norm2(d);
       if (dist2 >= rsum * rsum) {
         if (touching[k]) {  // contact just ended: springs and forces go to zero
-          shear[k] = rolling[k] = fj[slot[k]] = tj[slot[k]] = Vec3{};
+          shear[k] = fj[slot[k]] = tj[slot[k]] = Vec3{};
+          if (rolling_spring) rolling[k] = Vec3{};
           touching[k] = 0;
         }
         continue;

@@ -15,7 +15,8 @@ namespace winnow {
 DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, std::vector<Material> materials,
                      const std::vector<PairOverride>& overrides, const DemSettings& settings)
     : settings_(settings), materials_(std::move(materials)), walls_initial_(std::move(walls)),
-      walls_(walls_initial_), list_(settings.skin, settings.periodic, settings.neighbor_levels) {
+      walls_(walls_initial_), list_(settings.skin, settings.periodic, settings.neighbor_levels,
+            settings.contact.rolling == RollingModel::elastic_plastic) {
   if (settings_.time_step <= 0.0) throw std::invalid_argument("DEM time step must be > 0");
   if (settings_.skin <= 0.0) throw std::invalid_argument("neighbour skin must be > 0");
   if (settings_.outlets.size() > 254) throw std::invalid_argument("at most 254 outlets are supported");

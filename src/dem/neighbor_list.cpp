@@ -567,10 +567,10 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
                                  const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling,
                                  const Particles& p) {
   shear.resize(partner.size());
-  rolling_spring.resize(partner.size());
+  rolling_spring.resize(rolling_springs_ ? partner.size() : 0);
   if (partner.empty()) return;
   Vec3* sh = shear.data();
-  Vec3* rs = rolling_spring.data();
+  Vec3* rs = rolling_springs_ ? rolling_spring.data() : nullptr;
   const int* rows = row_start.data();
   const int* part = partner.data();
   const int* order = order_.data();  // new index -> old index
@@ -579,7 +579,9 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
   const int* old_rows = old_row_start.data();
   const std::int64_t* old_pid = old_partner_id.data();
   const Vec3* old_sh = old_shear.data();
-  const Vec3* old_rs = old_rolling.data();
+  // The old list has rolling springs only if this one keeps them (and it
+  // was built); a list restored without them starts them at zero.
+  const Vec3* old_rs = old_rolling.size() == old_partner_id.size() ? old_rolling.data() : nullptr;
   parallel_for(p.size(), [=] WINNOW_HD(std::size_t i) {
     for (int k = rows[i]; k < rows[i + 1]; ++k) {
       Vec3 s{}, r{};
@@ -597,12 +599,12 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
             // change of levels after insertion or removal) sees them reversed.
             const double sign = row == oi ? 1.0 : -1.0;
             s = sign * old_sh[q];
-            r = sign * old_rs[q];
+            if (old_rs) r = sign * old_rs[q];
             break;
           }
       }
       sh[k] = s;
-      rs[k] = r;
+      if (rs) rs[k] = r;
     }
   });
 }
@@ -710,7 +712,8 @@ void NeighborList::restore(const NeighborListState& s, std::size_t n) {
   const std::size_t m = s.partner.size();
   const bool rows_fit = s.row_start.size() == n + 1 && s.reverse_start.size() == n + 1 && s.pos_at_build.size() == n;
   const bool pairs_fit = s.reverse_pair.size() == m && s.reverse_slot.size() == m && s.partner_id.size() == m &&
-                         s.shear.size() == m && s.rolling_spring.size() == m && s.force_on_j.size() == m &&
+                         s.shear.size() == m && (s.rolling_spring.size() == m || s.rolling_spring.empty()) &&
+                         s.force_on_j.size() == m &&
                          s.torque_on_j.size() == m && s.touching.size() == m;
   if (!rows_fit || !pairs_fit) throw std::invalid_argument("neighbour-list state does not match the particle count");
   rebuilds_ = s.rebuilds;
@@ -722,7 +725,16 @@ void NeighborList::restore(const NeighborListState& s, std::size_t n) {
   reverse_slot.assign(s.reverse_slot);
   partner_id.assign(s.partner_id);
   shear.assign(s.shear);
-  rolling_spring.assign(s.rolling_spring);
+  // A checkpoint of a list with rolling springs restored into one without
+  // drops them (nothing reads them); the other way, they start at zero.
+  if (!rolling_springs_) {
+    rolling_spring.resize(0);
+  } else if (s.rolling_spring.size() == m) {
+    rolling_spring.assign(s.rolling_spring);
+  } else {
+    rolling_spring.resize(m);
+    rolling_spring.fill_zero();
+  }
   force_on_j.assign(s.force_on_j);
   torque_on_j.assign(s.torque_on_j);
   touching.assign(s.touching);

@@ -68,8 +68,11 @@ class NeighborList {
   // skin; the 27-cell search would meet an image twice). `max_levels` caps
   // the number of grid levels: 0 chooses them from the sizes, 1 forces one
   // level of bins of the largest size (the search before levels existed).
-  NeighborList(double skin, const PeriodicBox& box, int max_levels = 0)
-      : skin_(skin), box_(box), max_levels_(max_levels) {}
+  // `rolling_springs`: keep a rolling spring per pair (only the
+  // elastic-plastic rolling model reads one: 24 bytes a pair, about 114 a
+  // sphere in a packed bed, that other models need not hold).
+  NeighborList(double skin, const PeriodicBox& box, int max_levels = 0, bool rolling_springs = true)
+      : skin_(skin), box_(box), max_levels_(max_levels), rolling_springs_(rolling_springs) {}
 
   // True before the first build and once some particle's displacement
   // since the last build has exceeded skin/2.
@@ -104,8 +107,10 @@ class NeighborList {
   DeviceArray<int> partner;
   DeviceArray<std::int64_t> partner_id;
   // Springs of each pair as seen from its row particle i; the rolling spring
-  // is touched only by the elastic-plastic rolling model.
+  // is held (one per pair) only for the elastic-plastic rolling model,
+  // otherwise it is empty.
   DeviceArray<Vec3> shear, rolling_spring;
+  bool keeps_rolling_springs() const { return rolling_springs_; }
   // The same pairs seen from j: reverse_pair[reverse_start[j] ...] lists the
   // pairs whose partner is j, in a fixed order, so each particle sums its
   // forces itself (no atomics, same result on any thread count).
@@ -138,6 +143,7 @@ class NeighborList {
   double skin_;
   PeriodicBox box_;
   int max_levels_;
+  bool rolling_springs_;
   bool built_ = false;
   long rebuilds_ = 0;
   double build_seconds_ = 0.0;
