@@ -8,6 +8,19 @@ option(WINNOW_DEVICE_CHECK "CPU build whose device memory traps host access outs
 if(WINNOW_DEVICE_CHECK AND WINNOW_CUDA)
   message(FATAL_ERROR "WINNOW_DEVICE_CHECK checks the CPU back end; it cannot be combined with WINNOW_CUDA")
 endif()
+option(WINNOW_SANITIZE "CPU build with AddressSanitizer and UndefinedBehaviorSanitizer (.ci/run's sanitizer stage)" OFF)
+if(WINNOW_SANITIZE AND (WINNOW_CUDA OR WINNOW_DEVICE_CHECK))
+  message(FATAL_ERROR "WINNOW_SANITIZE is a plain CPU build: it cannot be combined with WINNOW_CUDA or WINNOW_DEVICE_CHECK "
+                      "(the device-check arena's own fault handler and ASan's would fight)")
+endif()
+if(WINNOW_SANITIZE)
+  # Recoverable, so that .ci/ubsan.supp can silence findings in third-party
+  # headers; UBSAN_OPTIONS=halt_on_error=1 (.ci/run) makes every other one
+  # stop the process, so a test that triggers one fails.
+  set(winnow_sanitize -fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(${winnow_sanitize})
+  add_link_options(${winnow_sanitize})
+endif()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -133,7 +133,7 @@ class Reader {
     if (s.element_size != sizeof(T))
       fail(fmt::format("section '{}' holds {}-byte values, expected {}", tag, s.element_size, sizeof(T)));
     std::vector<T> v(s.count);
-    std::memcpy(v.data(), s.data.data(), s.count * sizeof(T));
+    if (s.count > 0) std::memcpy(v.data(), s.data.data(), s.count * sizeof(T));  // an empty vector's data() may be null
     sections_.erase(it);
     return v;
   }
