@@ -51,6 +51,23 @@ struct DemStateView {
   StateArray host_cell, drag_force, fluid_velocity, drag_coefficient, void_fraction;
 };
 
+// The particle arrays of `p`, a host (HostParticles) or device (Particles)
+// set: both name their arrays alike, so one list serves both.
+template <class ParticleArrays>
+void view_particles(DemStateView& v, const ParticleArrays& p) {
+  v.pos = StateArray::of(p.pos);
+  v.vel = StateArray::of(p.vel);
+  v.omega = StateArray::of(p.omega);
+  v.force = StateArray::of(p.force);
+  v.torque = StateArray::of(p.torque);
+  v.ext_force = StateArray::of(p.ext_force);
+  v.ext_torque = StateArray::of(p.ext_torque);
+  v.radius = StateArray::of(p.radius);
+  v.mass = StateArray::of(p.mass);
+  v.material = StateArray::of(p.material);
+  v.id = StateArray::of(p.id);
+}
+
 // A view of a host state (it must outlive the view).
 DemStateView view_of(const DemState& s);
 
