@@ -8,7 +8,15 @@ namespace winnow {
 
 std::uint64_t machine_memory_bytes() {
   const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
-  return pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page) : 0;
+  const std::uint64_t bytes = pages > 0 && page > 0 ? std::uint64_t(pages) * std::uint64_t(page) : 0;
+#ifdef WINNOW_FUZZ_MEMORY_BYTES
+  // The fuzz build (fuzz/CMakeLists.txt) pretends the machine is small, so
+  // that the readers' own estimates refuse what libFuzzer's allocation limit
+  // would otherwise report as a finding.
+  return bytes < std::uint64_t(WINNOW_FUZZ_MEMORY_BYTES) ? bytes : std::uint64_t(WINNOW_FUZZ_MEMORY_BYTES);
+#else
+  return bytes;
+#endif
 }
 
 namespace {

@@ -44,9 +44,10 @@ long merge_coupled_timing(const std::string& client_csv, const std::string& serv
   const auto client = read_timing_csv(client_csv);
   const auto server = read_timing_csv(server_csv);
   TimingReport merged(out_csv, coupled_timing_parts());
-  for (const auto& [step, c] : client) {
+  for (const auto& [step, row] : client) {
     const auto it = server.find(step);
     if (it == server.end()) continue;
+    const Row& c = row;  // a named reference: C++17 lambdas cannot capture a structured binding (clang)
     const Row& s = it->second;
     const auto cc = [&](const char* n) { return column(c, n, client_csv); };
     const auto sc = [&](const std::string& n) { return column(s, n, server_csv); };
