@@ -104,6 +104,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--end-time", run_options.end_time, "Simulated end time in s (overrides [simulation] end_time)")
       ->check(CLI::PositiveNumber);
   run_cmd->add_flag("!--no-plots", run_options.plots, "Do not write the PNG plots of the monitors at the end");
+  run_cmd->add_option("--restart", run_options.restart_directory,
+                      "Resume from the checkpoints of both sides in this folder (a run's output folder: "
+                      "fluid_checkpoint.wnf and checkpoint.wnc)");
 
   std::string checkpoint_path;
   CLI::App* checkpoint_cmd = app.add_subcommand(

@@ -53,13 +53,16 @@ add_library(winnow_io STATIC
   io/dem_run.cpp
   io/frame_writer.cpp
   io/checkpoint.cpp
+  io/section_file.cpp
   io/atomic_file.cpp
   io/outlet_log.cpp
+  io/csv_rows.cpp
   io/stl_reader.cpp
   io/timing_report.cpp
   io/memory_usage.cpp
   io/memory_estimate.cpp
-  io/placement_check.cpp)
+  io/placement_check.cpp
+  io/instability_advice.cpp)
 target_include_directories(winnow_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_io PUBLIC winnow_dem tomlplusplus::tomlplusplus fmt::fmt)
 winnow_target_defaults(winnow_io)
@@ -80,7 +83,8 @@ add_library(winnow_run STATIC
   io/coupled_run.cpp
   io/fluid_monitors.cpp
   io/server_process.cpp
-  io/coupled_timing.cpp)
+  io/coupled_timing.cpp
+  io/fluid_checkpoint.cpp)
 target_include_directories(winnow_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(winnow_run PUBLIC winnow_io winnow_cfd winnow_client_static fmt::fmt tomlplusplus::tomlplusplus)
 target_compile_definitions(winnow_run PRIVATE WINNOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

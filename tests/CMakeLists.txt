@@ -23,6 +23,8 @@ add_executable(winnow_tests
   test_fixed_bed.cpp
   test_link.cpp
   test_coupled_run.cpp
+  test_coupled_restart.cpp
+  test_instability_advice.cpp
   test_fluidization.cpp
   test_device_discipline.cpp
   test_transfer_budget.cpp

@@ -21,6 +21,7 @@
 
 #include "io/checkpoint.hpp"
 #include "io/coupled_run.hpp"
+#include "io/fluid_checkpoint.hpp"
 
 extern char** environ;
 
@@ -97,7 +98,8 @@ TEST(CoupledRun, BubblingBedShortRunWritesFluidParticlesAndMonitors) {
 
 // Ctrl-C (SIGINT to `winnow run`, as a terminal sends it) stops both sides
 // cleanly: the run exits 130 after telling the DEM server to end, and the
-// server writes its final frame and checkpoint at the CFD step reached.
+// server writes its final frame and checkpoint at the CFD step reached, and
+// the CFD side its own.
 TEST(CoupledRun, InterruptStopsBothSidesWithACheckpoint) {
   const fs::path dir = fs::temp_directory_path() / ("winnow_run_int_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -133,6 +135,11 @@ TEST(CoupledRun, InterruptStopsBothSidesWithACheckpoint) {
   EXPECT_NE(read_text(dir / "dem_server.log").find("done:"), std::string::npos) << read_text(dir / "dem_server.log");
   const winnow::DemState state = winnow::read_checkpoint((dir / "checkpoint.wnc").string());
   EXPECT_NEAR(state.time, rows.back()[0], 1e-9);
+  // The fluid side's checkpoint is of the same CFD step: `--restart` resumes
+  // from the pair (tests/test_coupled_restart.cpp).
+  const winnow::FluidCheckpoint fluid = winnow::read_fluid_checkpoint((dir / winnow::fluid_checkpoint_name).string());
+  EXPECT_EQ(fluid.step, long(rows.size()));
+  EXPECT_NEAR(fluid.flow.time, state.time, 1e-9);
   fs::remove_all(dir);
   fs::remove(log);
 }

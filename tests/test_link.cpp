@@ -564,7 +564,8 @@ TEST(Link, MeshThatDoesNotCoverTheParticlesIsRefused) {
 }
 
 // Gas at 1e9 m/s blows the bed apart within a step: the server tells the
-// client why (WINNOW_ERR_SERVER, with the DEM's own message) instead of
+// client why (WINNOW_ERR_SERVER, with the DEM's own message and the likely
+// cause, the gas) instead of
 // closing the connection without a word, and writes no checkpoint of a
 // state gone non-finite.
 TEST(Link, UnstableDemIsReportedToTheClient) {
@@ -579,6 +580,9 @@ TEST(Link, UnstableDemIsReportedToTheClient) {
   const int server_status = wait_for(server, 60.0);
   EXPECT_TRUE(WIFEXITED(client_status) && WEXITSTATUS(client_status) == 1) << read_text(client.err);
   EXPECT_NE(read_text(client.err).find("WINNOW_ERR_SERVER"), std::string::npos) << read_text(client.err);
+  // The likely cause, not "reduce the time step" (io/instability_advice.hpp).
+  EXPECT_NE(read_text(client.err).find("the gas velocity the CFD side sent: up to 1e+09 m/s"), std::string::npos)
+      << read_text(client.err);
   EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) != 0) << read_text(server.err);
   EXPECT_FALSE(fs::exists(dir / "out" / "checkpoint.wnc")) << read_text(server.err);
   fs::remove_all(dir);

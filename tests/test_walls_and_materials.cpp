@@ -1,6 +1,7 @@
 // Wall geometry, material combination and the external-force hook.
 #include <gtest/gtest.h>
 
+#include "dem/unstable_state.hpp"
 #include "dem_test_support.hpp"
 #include "dem/time_step.hpp"
 
@@ -124,9 +125,10 @@ TEST(Integrator, NonFiniteStateStopsWithAMessage) {
   try {
     sys.step();
     FAIL() << "a NaN velocity went unnoticed";
-  } catch (const std::runtime_error& e) {
+  } catch (const UnstableStateError& e) {
+    // The drivers add the likely cause (tests/test_instability_advice.cpp).
     EXPECT_NE(std::string(e.what()).find("not finite"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("reduce the time step"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("unstable"), std::string::npos) << e.what();
   }
 }
 

@@ -161,6 +161,68 @@ void FlowSolver::set_time_step(double dt) {
   settings_.time_step = dt;
 }
 
+FlowState FlowSolver::save() const {
+  FlowState s;
+  s.time = time_;
+  s.time_step = settings_.time_step;
+  s.last_step = dt_old_;
+  s.has_history = has_history_;
+  s.void_fraction_set = void_fraction_set_;
+  s.gas_volume_rate = last_volume_rate_;
+  s.eps = eps_.to_host();
+  s.eps_old = eps_old_.to_host();
+  s.eps_old2 = eps_old2_.to_host();
+  s.pressure = p_.to_host();
+  s.beta = beta_.to_host();
+  s.source = source_.to_host();
+  s.u_star = u_star_.to_host();
+  for (int d = 0; d < 3; ++d) {
+    s.u[d] = u_[d].to_host();
+    s.flux[d] = flux_[d].to_host();
+    s.u_old2[d] = u_old2_[d].to_host();
+    s.flux_old2[d] = flux_old2_[d].to_host();
+  }
+  return s;
+}
+
+void FlowSolver::restore(const FlowState& s) {
+  const std::size_t n = grid_.cells();
+  for (const auto& [field, size] : {std::pair{"eps", s.eps.size()}, {"eps_old", s.eps_old.size()},
+                                    {"eps_old2", s.eps_old2.size()}, {"pressure", s.pressure.size()},
+                                    {"beta", s.beta.size()}, {"source", s.source.size()}, {"u_star", s.u_star.size()}})
+    require_size(size, n, field);
+  for (int d = 0; d < 3; ++d) {
+    const std::size_t nf = u_[d].size();
+    for (const auto& [field, size] : {std::pair{"u", s.u[d].size()}, {"flux", s.flux[d].size()},
+                                      {"u_old2", s.u_old2[d].size()}, {"flux_old2", s.flux_old2[d].size()}})
+      if (size != nf) {
+        std::ostringstream m;
+        m << "cfd solver: the saved " << field << " of component " << d << " has " << size << " faces; the grid has "
+          << nf;
+        throw std::invalid_argument(m.str());
+      }
+  }
+  set_time_step(s.time_step);
+  time_ = s.time;
+  dt_old_ = s.last_step;
+  has_history_ = s.has_history;
+  void_fraction_set_ = s.void_fraction_set;
+  last_volume_rate_ = s.gas_volume_rate;
+  eps_.assign(s.eps);
+  eps_old_.assign(s.eps_old);
+  eps_old2_.assign(s.eps_old2);
+  p_.assign(s.pressure);
+  beta_.assign(s.beta);
+  source_.assign(s.source);
+  u_star_.assign(s.u_star);
+  for (int d = 0; d < 3; ++d) {
+    u_[d].assign(s.u[d]);
+    flux_[d].assign(s.flux[d]);
+    u_old2_[d].assign(s.u_old2[d]);
+    flux_old2_[d].assign(s.flux_old2[d]);
+  }
+}
+
 FlowSolver::TimeLevels FlowSolver::time_levels() const {
   TimeLevels tl;
   if (settings_.time_scheme != TimeScheme::bdf2 || !has_history_) return tl;  // Euler (also BDF2's first step)

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cfd/boundary.hpp"
+#include "cfd/flow_state.hpp"
 #include "cfd/grid.hpp"
 #include "cfd/settings.hpp"
 #include "core/device_array.hpp"
@@ -45,6 +46,13 @@ class FlowSolver {
                              const std::vector<Vec3>& u_star);
   void set_time_step(double dt);
   double time_step() const { return settings_.time_step; }
+
+  // The state a step carries to the next (a checkpoint), and back: a
+  // solver of the same grid, boundaries and settings restored from it steps
+  // on bit for bit. restore() throws std::invalid_argument naming the field
+  // whose size does not fit this grid.
+  FlowState save() const;
+  void restore(const FlowState& s);
 
   // Advances by one time step. Throws std::runtime_error with words when a
   // linear solver does not converge or a value becomes non-finite.

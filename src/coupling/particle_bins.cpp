@@ -5,6 +5,7 @@
 
 #include "core/algorithms.hpp"
 #include "core/parallel_for.hpp"
+#include "dem/unstable_state.hpp"
 
 namespace winnow {
 
@@ -141,7 +142,9 @@ void ParticleBins::build(const Vec3* pos, const double* radius, std::size_t n, d
     b = transform_reduce_index(n, ParticleBinBounds{pos, radius, box},
                                BinBounds{{inf, inf, inf}, {-inf, -inf, -inf}, 0.0}, BinBoundsOp{});
   for (double v : {b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z})
-    if (!std::isfinite(v)) throw std::runtime_error("particle bins: a particle position is not finite");
+    if (!std::isfinite(v))
+      throw UnstableStateError("a particle position is not finite (NaN or infinity) in the coupling's particle "
+                               "bins: the simulation has become unstable");
   max_radius_ = b.max_radius;
   plan(b.lo, b.hi, bin, n);
   sort_and_fill(pos, radius, n);

@@ -13,6 +13,7 @@
 #include "core/machine_memory.hpp"
 #include "core/parallel_for.hpp"
 #include "core/permute.hpp"
+#include "dem/unstable_state.hpp"
 
 namespace winnow {
 
@@ -322,8 +323,8 @@ void NeighborList::bin_and_sort(Particles& p, const std::uint8_t* remove, std::s
                                           Bounds{{inf, inf, inf}, {-inf, -inf, -inf}, inf, 0.0}, BoundsOp{});
   for (double v : {b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z})
     if (!std::isfinite(v))
-      throw std::runtime_error("a particle position is not finite (NaN or infinity): the simulation has "
-                               "become unstable; reduce the time step");
+      throw UnstableStateError("a particle position is not finite (NaN or infinity): the simulation has "
+                               "become unstable");
   plan_levels(p, remove, b.lo, b.hi, b.min_radius, b.max_radius);
 
   keys_.resize(n);

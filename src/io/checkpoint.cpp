@@ -1,226 +1,22 @@
 #include "io/checkpoint.hpp"
 
-#include "core/device_memory.hpp"
+#include <chrono>
+#include <cstdio>
+#include <fmt/format.h>
+#include <set>
+
 #include "io/atomic_file.hpp"
 #include "io/memory_usage.hpp"
-
-#include <algorithm>
-#include <cerrno>
-#include <cstdio>
-#include <chrono>
-#include <cstring>
-#include <fmt/format.h>
-#include <map>
-#include <set>
-#include <memory>
+#include "io/section_file.hpp"
 
 namespace winnow {
 
 namespace {
 
-constexpr char magic[8] = {'W', 'I', 'N', 'N', 'O', 'W', 'C', 'K'};
-constexpr std::size_t tag_bytes = 16;
-
-// Little-endian layout is the machine's own (x86-64 and CUDA hosts); the
-// reader checks the magic, which a big-endian writer would not match.
-// FNV-1a, 64 bit, continued over more bytes (the checkpoint's checksum).
-std::uint64_t fnv1a64_update(std::uint64_t h, const unsigned char* data, std::size_t n) {
-  for (std::size_t i = 0; i < n; ++i) {
-    h ^= data[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-constexpr std::uint64_t fnv1a64_start = 14695981039346656037ull;
-
-class Writer {
- public:
-  // Records a section; its bytes are read by write_to(), so the array must
-  // live until then (device arrays are copied to the host a chunk at a time).
-  void section(const char* tag, const StateArray& a) { pending_.push_back({tag, a}); }
-  template <class T>
-  void section(const char* tag, const std::vector<T>& v) {
-    section(tag, StateArray::of(v));
-  }
-  // A temporary is kept here until write_to().
-  template <class T>
-  void section(const char* tag, std::vector<T>&& v) {
-    auto kept = std::make_shared<std::vector<T>>(std::move(v));
-    kept_.push_back(kept);
-    section(tag, *kept);
-  }
-  std::size_t bytes() const {
-    std::size_t total = sizeof magic + 2 * sizeof(std::uint32_t) + sizeof(std::uint64_t);
-    for (const Pending& p : pending_) total += tag_bytes + 2 * sizeof(std::uint64_t) + p.a.element_size * p.a.count;
-    return total;
-  }
-  // The file: the header (magic, version, section count), each section
-  // (tag, element size, count, data), the checksum; streamed, so that a
-  // checkpoint of gigabytes is not held twice in memory: host arrays are
-  // written where they are, device arrays through one 64 MB host buffer.
-  // `progress` is called with the bytes written so far.
-  template <class F>
-  void write_to(AtomicFile& f, F&& progress) {
-    const std::uint32_t version = checkpoint_format_version, sections = std::uint32_t(pending_.size());
-    put(f, magic, sizeof magic);
-    put(f, &version, sizeof version);
-    put(f, &sections, sizeof sections);
-    constexpr std::size_t chunk = std::size_t(64) << 20;
-    std::vector<unsigned char> staging;
-    for (const Pending& p : pending_) {
-      char t[tag_bytes] = {};  // NUL-padded; tags are at most 15 characters
-      std::memcpy(t, p.tag, strnlen(p.tag, tag_bytes - 1));
-      put(f, t, tag_bytes);
-      const std::uint64_t size = p.a.element_size, count = p.a.count;
-      put(f, &size, sizeof size);
-      put(f, &count, sizeof count);
-      const auto* data = static_cast<const unsigned char*>(p.a.data);
-      for (std::size_t at = 0, n = size * count; at < n; at += chunk) {
-        const std::size_t len = std::min(chunk, n - at);
-        if (p.a.on_device) {
-          staging.resize(std::max(staging.size(), len));
-          copy_device_to_host(staging.data(), data + at, len);
-          put(f, staging.data(), len);
-        } else {
-          put(f, data + at, len);
-        }
-        progress(f.written());
-      }
-    }
-    const std::uint64_t sum = hash_;
-    f.write(&sum, sizeof sum);
-  }
-
- private:
-  struct Pending {
-    const char* tag;
-    StateArray a;
-  };
-  void put(AtomicFile& f, const void* p, std::size_t n) {
-    f.write(p, n);
-    hash_ = fnv1a64_update(hash_, static_cast<const unsigned char*>(p), n);
-  }
-  std::vector<Pending> pending_;
-  std::vector<std::shared_ptr<const void>> kept_;
-  std::uint64_t hash_ = fnv1a64_start;
-};
-
-// Reads a checkpoint section by section, checking the checksum as it goes;
-// keeps the sections `keep` names (all when it is empty), so that a reader
-// of the particles alone does not hold the contact history.
-class Reader {
- public:
-  Reader(std::string path, std::set<std::string> keep = {}) : path_(std::move(path)), keep_(std::move(keep)) {}
-
-  void parse() {
-    std::FILE* f = std::fopen(path_.c_str(), "rb");
-    if (!f) throw CheckpointError(fmt::format("cannot restart from {}: {}", path_, std::strerror(errno)));
-    try {
-      parse(f);
-    } catch (...) {
-      std::fclose(f);
-      throw;
-    }
-    std::fclose(f);
-  }
-
-  // The section's values (moved out: each is taken once).
-  template <class T>
-  std::vector<T> get(const char* tag) {
-    auto it = sections_.find(tag);
-    if (it == sections_.end()) fail(fmt::format("section '{}' is missing", tag));
-    const Section& s = it->second;
-    if (s.element_size != sizeof(T))
-      fail(fmt::format("section '{}' holds {}-byte values, expected {}", tag, s.element_size, sizeof(T)));
-    std::vector<T> v(s.count);
-    if (s.count > 0) std::memcpy(v.data(), s.data.data(), s.count * sizeof(T));  // an empty vector's data() may be null
-    sections_.erase(it);
-    return v;
-  }
-
-  bool has(const char* tag) const { return sections_.count(tag) != 0; }
-
-  [[noreturn]] void fail(const std::string& why) const {
-    throw CheckpointError(fmt::format("cannot restart from {}: {}", path_, why));
-  }
-
- private:
-  struct Section {
-    std::uint64_t element_size = 0, count = 0;
-    std::vector<unsigned char> data;
-  };
-
-  // Reads n bytes (into `to`, or hashed and dropped when it is null).
-  bool take(std::FILE* f, unsigned char* to, std::size_t n) {
-    unsigned char scratch[1 << 16];
-    while (n > 0) {
-      const std::size_t want = to ? n : std::min(n, sizeof scratch);
-      unsigned char* into = to ? to : scratch;
-      if (std::fread(into, 1, want, f) != want) return false;
-      hash_ = fnv1a64_update(hash_, into, want);
-      if (to) to += want;
-      n -= want;
-    }
-    return true;
-  }
-
-  void parse(std::FILE* f) {
-    std::fseek(f, 0, SEEK_END);
-    file_bytes_ = std::size_t(std::ftell(f));
-    std::fseek(f, 0, SEEK_SET);
-    const std::size_t header = sizeof magic + 8, trailer = 8;
-    unsigned char head[sizeof magic + 8];
-    if (file_bytes_ < header + trailer || !take(f, head, header) || std::memcmp(head, magic, sizeof magic) != 0)
-      fail("not a Winnow checkpoint (no WINNOWCK header)");
-    std::uint32_t version, sections;
-    std::memcpy(&version, head + 8, 4);
-    std::memcpy(&sections, head + 12, 4);
-    if (version != checkpoint_format_version)
-      fail(fmt::format("format version {}; this Winnow reads version {}", version, checkpoint_format_version));
-    const std::size_t end = file_bytes_ - trailer;
-    std::size_t at = header;
-    for (std::uint32_t s = 0; s < sections; ++s) {
-      unsigned char h[tag_bytes + 16];
-      if (end - at < tag_bytes + 16 || !take(f, h, sizeof h)) fail(truncated(s));
-      const std::string tag(reinterpret_cast<const char*>(h), strnlen(reinterpret_cast<const char*>(h), tag_bytes));
-      Section sec;
-      std::memcpy(&sec.element_size, h + tag_bytes, 8);
-      std::memcpy(&sec.count, h + tag_bytes + 8, 8);
-      at += tag_bytes + 16;
-      if (sec.element_size == 0 || sec.element_size > 256 || sec.count > (end - at) / sec.element_size)
-        fail(truncated(s));
-      const std::size_t n = sec.element_size * sec.count;
-      const bool kept = keep_.empty() || keep_.count(tag);
-      if (kept) sec.data.resize(n);
-      if (!take(f, kept ? sec.data.data() : nullptr, n)) fail(truncated(s));
-      at += n;
-      if (!seen_.insert(tag).second) fail(fmt::format("section '{}' appears twice", tag));
-      if (kept) sections_.emplace(tag, std::move(sec));
-    }
-    if (at != end) fail(fmt::format("{} unexpected bytes after the last section", end - at));
-    const std::uint64_t computed = hash_;
-    std::uint64_t stored = 0;
-    if (std::fread(&stored, 1, trailer, f) != trailer) fail(truncated(sections));
-    if (computed != stored) fail("checksum mismatch: the file is corrupt");
-  }
-
-  std::string truncated(std::uint32_t s) const {
-    return fmt::format("truncated or damaged in section {} ({} bytes in the file)", s + 1, file_bytes_);
-  }
-  std::string path_;
-  std::set<std::string> keep_, seen_;
-  std::size_t file_bytes_ = 0;
-  std::uint64_t hash_ = fnv1a64_start;
-  std::map<std::string, Section> sections_;
-};
-
-}  // namespace
-
-std::uint64_t fnv1a64(const unsigned char* data, std::size_t n) { return fnv1a64_update(fnv1a64_start, data, n); }
+// The DEM checkpoint's kind of section file (docs/checkpoint-format.md).
+constexpr SectionFileKind kDemCheckpoint{"WINNOWCK", checkpoint_format_version, "Winnow checkpoint"};
 
 static_assert(sizeof(MeshContactSlot) == 80, "docs/checkpoint-format.md documents an 80-byte mesh slot");
-
-namespace {
 
 // The progress of one large checkpoint write, on `log`.
 class WriteReport {
@@ -263,7 +59,7 @@ void write_checkpoint(const std::string& path, const DemState& s, std::FILE* log
 
 void write_checkpoint(const std::string& path, const DemStateView& s, std::FILE* log) {
   WriteReport report(log, path);
-  Writer w;
+  SectionWriter w(kDemCheckpoint);
   w.section("meta.f64", std::vector<double>{s.time, s.time_step});
   w.section("meta.i64", std::vector<std::int64_t>{s.steps, s.rebuilds, s.n_walls, s.next_id});
   w.section("p.pos", s.pos);
@@ -318,7 +114,7 @@ namespace {
 // The sections a sphere is made of (what read_checkpoint_spheres keeps).
 const std::set<std::string> kSphereSections = {"p.pos", "p.vel", "p.omega", "p.radius", "p.material", "p.id"};
 
-void read_spheres(Reader& r, HostParticles& p) {
+void read_spheres(SectionReader& r, HostParticles& p) {
   p.pos = r.get<Vec3>("p.pos");
   p.vel = r.get<Vec3>("p.vel");
   p.omega = r.get<Vec3>("p.omega");
@@ -332,7 +128,7 @@ void read_spheres(Reader& r, HostParticles& p) {
 }  // namespace
 
 HostParticles read_checkpoint_spheres(const std::string& path) {
-  Reader r(path, kSphereSections);
+  SectionReader r(kDemCheckpoint, path, kSphereSections);
   r.parse();
   HostParticles p;
   read_spheres(r, p);
@@ -340,7 +136,7 @@ HostParticles read_checkpoint_spheres(const std::string& path) {
 }
 
 DemState read_checkpoint(const std::string& path) {
-  Reader r(path);
+  SectionReader r(kDemCheckpoint, path);
   r.parse();
   DemState s;
   const std::vector<double> mf = r.get<double>("meta.f64");

@@ -9,15 +9,11 @@
 
 #include "dem/dem_state.hpp"
 #include "dem/dem_state_view.hpp"
+#include "io/section_file.hpp"  // CheckpointError, fnv1a64
 
 namespace winnow {
 
 constexpr unsigned checkpoint_format_version = 2;  // 2: mesh-contact slots
-
-class CheckpointError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
 
 // With `log`, a checkpoint of more than 256 MB says so as it goes (a
 // progress line every 2 s, then its size, time and rate).
@@ -31,7 +27,5 @@ DemState read_checkpoint(const std::string& path);
 // a settled bed needs, without its contact history in memory.
 HostParticles read_checkpoint_spheres(const std::string& path);
 
-// FNV-1a, 64 bit, over a byte range (the checkpoint's checksum).
-std::uint64_t fnv1a64(const unsigned char* data, std::size_t n);
 
 }  // namespace winnow

@@ -19,6 +19,7 @@
 #include "core/stage_timer.hpp"
 #include "io/case_file.hpp"
 #include "io/cfd_case.hpp"
+#include "io/fluid_checkpoint.hpp"
 #include "io/fluid_monitors.hpp"
 #include "io/frame_writer.hpp"
 #include "io/memory_usage.hpp"
@@ -108,7 +109,11 @@ const double* doubles(const std::vector<Mat3>& v) { return &v.front().m[0]; }
 
 class FluidFrames {
  public:
-  explicit FluidFrames(const std::string& dir) : dir_(dir), series_((std::filesystem::path(dir) / "fluid.pvd").string()) {}
+  // A restart at `time` keeps the frames the first run listed before it.
+  FluidFrames(const std::string& dir, double time)
+      : dir_(dir), series_((std::filesystem::path(dir) / "fluid.pvd").string()) {
+    if (time > 0.0) frames_ = series_.keep_existing_before(time);
+  }
   void write(double time, const cfd::FlowSolver& s) {
     const std::string name = fmt::format("fluid_{:06d}.vtr", frames_++);
     const cfd::Grid& g = s.grid();
@@ -148,8 +153,10 @@ class CoupledRun {
   CoupledRunSummary run();
 
  private:
+  void read_restart(const std::string& dir);
   void connect(const std::string& address);
   void exchange(long step);
+  void write_fluid_checkpoint_now(long step);
   void write_output(long step, bool force);
   std::string status() const;
   void record_step(long step);
@@ -176,6 +183,10 @@ class CoupledRun {
   double summary_[WINNOW_DEM_SUMMARY_VALUES] = {};
   cfd::StepStats last_{};
   int dem_link_substeps_ = 0;
+  long start_step_ = 0;  // CFD steps done before this run (a restart's)
+  std::unique_ptr<FluidCheckpoint> restart_;
+  std::string fluid_checkpoint_;
+  long fluid_checkpoint_step_ = -1;
 };
 
 CoupledRun::CoupledRun(const std::string& case_path, const CoupledRunOptions& o, std::FILE* log)
@@ -183,18 +194,36 @@ CoupledRun::CoupledRun(const std::string& case_path, const CoupledRunOptions& o,
   dir_ = o.output_directory.empty() ? cfd_.output_directory : o.output_directory;
   end_time_ = o.end_time > 0.0 ? o.end_time : cfd_.end_time;
   std::filesystem::create_directories(dir_);
+  fluid_checkpoint_ = (std::filesystem::path(dir_) / fluid_checkpoint_name).string();
+  std::vector<std::string> restart_args;
+  if (!o.restart_directory.empty()) {
+    read_restart(o.restart_directory);
+    restart_args = {"--restart", (std::filesystem::path(o.restart_directory) / "checkpoint.wnc").string()};
+  }
   dem_link_substeps_ = int(std::ceil(cfd_.solver.time_step / dem_.settings.time_step * (1.0 - 1e-12)));  // Eq. 13
   const std::string binary = o.winnow_binary.empty() ? self_executable() : o.winnow_binary;
   const std::string address_file = (std::filesystem::path(dir_) / "dem_server.address").string();
   std::filesystem::remove(address_file);
   if (const char* problem = gpu_sharing_problem(); *problem) std::fprintf(log_, "warning: %s\n", problem);
-  server_ = std::make_unique<ServerProcess>(
-      std::vector<std::string>{binary, "dem", "serve", case_path, "--listen", server_listen_address(dem_), "--address-file",
-                               address_file, "-o", dir_, "--end-time", fmt::format("{:.17g}", 2.0 * end_time_ + 1.0),
-                               "--progress-end-time", fmt::format("{:.17g}", end_time_)},
-      (std::filesystem::path(dir_) / "dem_server.log").string());
+  std::vector<std::string> args{binary, "dem", "serve", case_path, "--listen", server_listen_address(dem_), "--address-file",
+                                address_file, "-o", dir_, "--end-time", fmt::format("{:.17g}", 2.0 * end_time_ + 1.0),
+                                "--progress-end-time", fmt::format("{:.17g}", end_time_)};
+  args.insert(args.end(), restart_args.begin(), restart_args.end());
+  server_ = std::make_unique<ServerProcess>(args, (std::filesystem::path(dir_) / "dem_server.log").string());
   const std::string address = server_->wait_for_address(address_file, 120.0);
   solver_ = std::make_unique<cfd::FlowSolver>(cfd_.grid, cfd_.boundaries, cfd_.fluid, cfd_.solver);
+  if (restart_) {
+    try {
+      solver_->restore(restart_->flow);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(fmt::format("cannot restart from {}: {} (was it written for this case?)",
+                                           (std::filesystem::path(o.restart_directory) / fluid_checkpoint_name).string(),
+                                           e.what()));
+    }
+    start_step_ = restart_->step;
+    fluid_checkpoint_step_ = restart_->step;  // already on disk (when the folder is the output's)
+    restart_.reset();                          // the solver holds it now
+  }
   n_ = cfd_.grid.cells();
   eps_.assign(n_, 1.0);
   source_.assign(n_, Vec3{});
@@ -213,15 +242,58 @@ void CoupledRun::connect(const std::string& address) {
     throw std::runtime_error(fmt::format("connecting to the DEM server at {}: {}", address, winnow_last_error(link_)));
   std::vector<double> centres, volumes;
   mesh_arrays(cfd_.grid, centres, volumes);
-  if (winnow_send_mesh(link_, 0, std::int64_t(n_), centres.data(), volumes.data(), cfd_.solver.time_step, 0.0,
-                       eps_.data()) != WINNOW_OK)
+  // A restart's MESH is at its checkpoint's step and time: the server
+  // refuses a clock that differs from its own checkpoint's (docs/protocol.md).
+  if (winnow_send_mesh(link_, start_step_, std::int64_t(n_), centres.data(), volumes.data(), cfd_.solver.time_step,
+                       solver_->time(), eps_.data()) != WINNOW_OK)
     throw std::runtime_error(fmt::format("sending the mesh to the DEM server: {}", winnow_last_error(link_)));
-  solver_->set_void_fraction(eps_);
+  // A restarted solver has its void fractions (and their old levels) already.
+  if (start_step_ == 0) solver_->set_void_fraction(eps_);
   std::fprintf(log_, "winnow run: case '%s' | fluid %d x %d x %d cells, dt %.4g s | %zu particles | DEM server %s\n",
                dem_.name.c_str(), cfd_.grid.nx(), cfd_.grid.ny(), cfd_.grid.nz(), cfd_.solver.time_step,
                dem_.particles.size(), address.c_str());
   std::fprintf(log_, "output: %s (fluid.pvd, particles.pvd, monitors.csv; DEM server log dem_server.log)\n",
                dir_.c_str());
+  if (start_step_ > 0)
+    std::fprintf(log_, "resumed from %s at t = %.9g s (CFD step %ld)\n", options_.restart_directory.c_str(),
+                 solver_->time(), start_step_);
+}
+
+// The fluid side's checkpoint of a restart folder; the DEM side's is read
+// by the server. Both must exist, and the grid must be the case's.
+void CoupledRun::read_restart(const std::string& dir) {
+  const std::filesystem::path d(dir);
+  if (!std::filesystem::is_directory(d))
+    throw std::runtime_error(fmt::format("--restart {}: not a folder (give the output folder of the run to resume, "
+                                         "which holds {} and checkpoint.wnc)", dir, fluid_checkpoint_name));
+  if (!std::filesystem::exists(d / "checkpoint.wnc"))
+    throw std::runtime_error(fmt::format("--restart {}: no checkpoint.wnc (the DEM server's checkpoint) in it", dir));
+  restart_ = std::make_unique<FluidCheckpoint>(read_fluid_checkpoint((d / fluid_checkpoint_name).string()));
+  const cfd::Grid& g = cfd_.grid;
+  if (restart_->cells[0] != g.nx() || restart_->cells[1] != g.ny() || restart_->cells[2] != g.nz())
+    throw std::runtime_error(fmt::format("cannot restart from {}: it was written for {} x {} x {} cells, the case has "
+                                         "{} x {} x {} ([cfd] cells)",
+                                         (d / fluid_checkpoint_name).string(), restart_->cells[0], restart_->cells[1],
+                                         restart_->cells[2], g.nx(), g.ny(), g.nz()));
+  const long steps = long(std::ceil(end_time_ / cfd_.solver.time_step - 1e-9));
+  if (restart_->step >= steps)
+    throw std::runtime_error(fmt::format("--restart {}: its checkpoint is at t = {:.6g} s (CFD step {}), at or past the "
+                                         "end time {:.6g} s: give a later --end-time (or [simulation] end_time)",
+                                         dir, restart_->flow.time, restart_->step, end_time_));
+}
+
+// After CFD step `step`; the DEM server writes its own after the same step
+// (the same [output] checkpoint_interval rule, and at the end).
+void CoupledRun::write_fluid_checkpoint_now(long step) {
+  if (step == fluid_checkpoint_step_) return;
+  FluidCheckpoint c;
+  c.step = step;
+  c.cells[0] = cfd_.grid.nx();
+  c.cells[1] = cfd_.grid.ny();
+  c.cells[2] = cfd_.grid.nz();
+  c.flow = solver_->save();
+  write_fluid_checkpoint(fluid_checkpoint_, c);
+  fluid_checkpoint_step_ = step;
 }
 
 // The fluid fields at the end of step - 1 out; the particles advance through
@@ -308,27 +380,38 @@ std::string CoupledRun::status() const {
 
 CoupledRunSummary CoupledRun::run() {
   StopSignals signals;
-  frames_ = std::make_unique<FluidFrames>(dir_);
-  monitors_ = std::make_unique<MonitorLog>((std::filesystem::path(dir_) / "monitors.csv").string());
+  const double t0 = solver_->time();
+  frames_ = std::make_unique<FluidFrames>(dir_, t0);
+  monitors_ = std::make_unique<MonitorLog>((std::filesystem::path(dir_) / "monitors.csv").string(), t0);
   const double dt = cfd_.solver.time_step;
   const long steps = long(std::ceil(end_time_ / dt - 1e-9));
-  Progress progress(end_time_, cfd_.progress_interval, log_);
-  next_frame_ = next_multiple(cfd_.output_interval, 0.0, dt);
-  frames_->write(0.0, *solver_);
+  Progress progress(end_time_, cfd_.progress_interval, log_, t0, start_step_);
+  next_frame_ = next_multiple(cfd_.output_interval, t0, dt);
+  // The DEM server's rule, on the same clock: both sides checkpoint after
+  // the same CFD step.
+  double next_checkpoint = next_multiple(dem_.output.checkpoint_interval, t0, dt);
+  if (start_step_ == 0) frames_->write(0.0, *solver_);
   timing_ = std::make_unique<TimingReport>((std::filesystem::path(dir_) / "cfd_timing.csv").string(),
                                            kClientTimingParts, std::vector<std::string>{"send_start", "send_end"});
   step_start_ = monotonic_seconds();
   CoupledRunSummary r;
-  for (long k = 1; k <= steps && !g_stop; ++k) {
+  r.first_step = start_step_ + 1;
+  long k = start_step_;
+  for (long next = start_step_ + 1; next <= steps && !g_stop; ++next) {
+    k = next;
     exchange(k);
     double t = monotonic_seconds();
     last_ = solver_->step();
     times_.cfd = monotonic_seconds() - t;
     r.max_mass_imbalance = std::max(r.max_mass_imbalance, last_.mass_imbalance);
     cfd_seconds_ += times_.cfd;
-    r.cfd_steps = k;
+    r.cfd_steps = k - start_step_;
     t = monotonic_seconds();
     write_output(k, k == steps);
+    if (solver_->time() >= next_checkpoint - 0.5 * dt) {
+      write_fluid_checkpoint_now(k);
+      next_checkpoint = next_multiple(dem_.output.checkpoint_interval, solver_->time(), dt);
+    }
     times_.output = monotonic_seconds() - t;
     if (progress.due()) progress.update(solver_->time(), k, status());
     record_step(k);
@@ -339,16 +422,21 @@ CoupledRunSummary CoupledRun::run() {
     std::fprintf(log_, "\nwinnow run: stopped at t = %.6g s; ending the DEM side (it writes its checkpoint)\n",
                  solver_->time());
   }
+  // The DEM server writes its checkpoint as it ends, after the same step.
+  write_fluid_checkpoint_now(k);
   const int rc = winnow_close(link_);
   link_ = nullptr;
   r.server_status = server_->wait(60.0);
-  progress.finish(solver_->time(), r.cfd_steps, status());
+  progress.finish(solver_->time(), k, status());
   r.sim_time = solver_->time();
   r.wall_seconds = progress.elapsed();
   write_timing_reports();
   if (rc != WINNOW_OK || r.server_status != 0)
     throw std::runtime_error(fmt::format("the DEM server ended with status {}; its log ends:\n{}", r.server_status,
                                          server_->log_tail(10)));
+  std::fprintf(log_, "checkpoints: %s and %s (after CFD step %ld; `winnow run %s --restart %s` resumes)\n",
+               fluid_checkpoint_.c_str(), (std::filesystem::path(dir_) / "checkpoint.wnc").c_str(), k,
+               dem_.file.c_str(), dir_.c_str());
   return r;
 }
 

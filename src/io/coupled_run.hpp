@@ -16,10 +16,14 @@ struct CoupledRunOptions {
   double end_time = 0.0;         // overrides [simulation] end_time when > 0
   std::string winnow_binary;     // the `winnow` executable to start the server with; "" = this process's
   bool plots = true;             // PNG plots of the monitors at the end (needs python3-matplotlib)
+  // Resume from the checkpoints both sides wrote after the same CFD step in
+  // this folder (fluid_checkpoint.wnf, checkpoint.wnc); "" = start afresh.
+  std::string restart_directory;
 };
 
 struct CoupledRunSummary {
-  long cfd_steps = 0;
+  long cfd_steps = 0;        // taken by this run (a restart's after its checkpoint)
+  long first_step = 1;       // the first of them: 1, or a restart's checkpoint step + 1
   double sim_time = 0.0;
   double wall_seconds = 0.0;
   bool interrupted = false;  // stopped by Ctrl-C (SIGINT) or SIGTERM

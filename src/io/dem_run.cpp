@@ -12,8 +12,10 @@
 #include "io/checkpoint.hpp"
 #include "io/placement_check.hpp"
 #include "io/frame_writer.hpp"
+#include "dem/unstable_state.hpp"
 #include "io/outlet_log.hpp"
 #include "io/memory_usage.hpp"
+#include "io/instability_advice.hpp"
 #include "io/progress.hpp"
 #include "io/vtk_writer.hpp"
 
@@ -21,13 +23,13 @@ namespace winnow {
 
 namespace {
 
-void check_finite(const Diagnostics& d, const DemSystem& sys, double rayleigh) {
+// The run's advice (io/instability_advice.hpp) is added where the error is
+// caught, in run_dem_case.
+void check_finite(const Diagnostics& d, const DemSystem& sys) {
   if (std::isfinite(d.kinetic_energy)) return;
-  throw std::runtime_error(fmt::format(
-      "the simulation became unstable at t = {:.6g} s (step {}): the kinetic energy is not finite. The time step "
-      "{:.4g} s is {:.0f}% of the Rayleigh time {:.4g} s; reduce [simulation] time_step or rayleigh_fraction, or "
-      "check for particles created overlapping each other or a wall.",
-      sys.time(), sys.step_count(), sys.time_step(), 100.0 * sys.time_step() / rayleigh, rayleigh));
+  throw UnstableStateError(fmt::format("the simulation became unstable at t = {:.6g} s (step {}): the kinetic energy "
+                                       "is not finite",
+                                       sys.time(), sys.step_count()));
 }
 
 // Spheres created inside each other (or a wall) would be shot apart on the
@@ -89,9 +91,14 @@ RunSummary summarize(DemSystem& sys, const FrameWriter& frames, const Progress& 
   return r;
 }
 
-}  // namespace
+// The last checkpoint a run wrote (time < 0: none yet), for the message of
+// a run that goes unstable after it.
+struct LastCheckpoint {
+  double time = -1.0;
+  std::string path;
+};
 
-RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* log) {
+RunSummary run_steps(const DemCase& c, const RunOptions& options, std::FILE* log, LastCheckpoint& saved) {
   const double end_time = options.end_time > 0.0 ? options.end_time : c.end_time;
   const std::string dir = options.output_directory.empty() ? c.output.directory : options.output_directory;
   DemSystem sys(c.particles, c.walls, c.materials, c.overrides, c.settings);
@@ -114,7 +121,7 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
   const long first_step = sys.step_count();
   FrameWriter frames(dir, sys.time());
   if (sys.step_count() == 0) frames.write(sys);
-  Progress progress(end_time, c.output.progress_interval, log);
+  Progress progress(end_time, c.output.progress_interval, log, sys.time(), sys.step_count());
   double next_frame = next_multiple(c.output.interval, sys.time(), dt);
   double next_checkpoint = next_multiple(c.output.checkpoint_interval, sys.time(), dt);
   const double outlet_interval = c.output.outlet_row_interval();
@@ -140,21 +147,23 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
       next_outlet_row = next_multiple(outlet_interval, sys.time(), dt);
     }
     if (c.output.checkpoint_interval > 0.0 && sys.time() >= next_checkpoint - 0.5 * dt && !last) {
+      check_finite(sys.diagnostics(), sys);  // never a checkpoint of a non-finite state over a good one
       write_checkpoint(checkpoint, sys.state_view(), log);
+      saved = {sys.time(), checkpoint};
       next_checkpoint = next_multiple(c.output.checkpoint_interval, sys.time(), dt);
     }
     if (s % 32 == 0 && !last && progress.due()) {
       d = sys.diagnostics();
-      check_finite(d, sys, c.rayleigh_time);
+      check_finite(d, sys);
       warn_about_backlog(sys, warned, log);
       progress.update(sys.time(), sys.step_count(), status(d), true);
     }
   }
   frames.write(sys);
   if (outlet_log) outlet_log->row(sys.time(), sys.outlet_totals());
-  write_checkpoint(checkpoint, sys.state_view(), log);
   d = sys.diagnostics();
-  check_finite(d, sys, c.rayleigh_time);
+  check_finite(d, sys);
+  write_checkpoint(checkpoint, sys.state_view(), log);
   progress.finish(sys.time(), sys.step_count(), status(d));
   RunSummary r = summarize(sys, frames, progress, d, dir);
   r.step_copies = in_steps;
@@ -170,6 +179,20 @@ RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* 
                double(in_steps.to_device_bytes) / run_steps, double(in_steps.to_host_bytes) / run_steps,
                double(in_steps.crossed_calls()) / run_steps);
   return r;
+}
+
+}  // namespace
+
+RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* log) {
+  LastCheckpoint saved;
+  try {
+    return run_steps(c, options, log, saved);
+  } catch (const UnstableStateError& e) {
+    const std::string last = saved.time >= 0.0 ? fmt::format("; the last checkpoint, at t = {:.6g} s, is {}",
+                                                             saved.time, saved.path)
+                                               : "; no checkpoint of this run was written";
+    throw UnstableStateError(fmt::format("{}: {}{}", e.what(), instability_advice(c), last));
+  }
 }
 
 }  // namespace winnow

@@ -1,10 +1,12 @@
 #include "io/fluid_monitors.hpp"
 
+#include "io/csv_rows.hpp"
 #include "winnow/client.h"
 
 #include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <fmt/format.h>
 #include <stdexcept>
 
@@ -75,8 +77,12 @@ Monitors measure_monitors(double time, const cfd::Grid& g, const std::vector<dou
   return m;
 }
 
-MonitorLog::MonitorLog(const std::string& path) : f_(std::fopen(path.c_str(), "w")) {
+MonitorLog::MonitorLog(const std::string& path, double resume_time) {
+  const bool append = resume_time > 0.0 && std::filesystem::exists(path);
+  if (append) drop_csv_rows_after(path, resume_time);
+  f_ = std::fopen(path.c_str(), append ? "a" : "w");
   if (!f_) throw std::runtime_error(fmt::format("cannot write {}: {}", path, std::strerror(errno)));
+  if (append) return;
   std::fprintf(f_, "time_s,bed_pressure_drop_Pa,bed_height_m,mean_particle_velocity_x_m_s,"
                    "mean_particle_velocity_y_m_s,mean_particle_velocity_z_m_s,particle_kinetic_energy_J,"
                    "particles,solid_volume_m3\n");

@@ -36,7 +36,9 @@ Monitors measure_monitors(double time, const cfd::Grid& grid, const std::vector<
 
 class MonitorLog {
  public:
-  explicit MonitorLog(const std::string& path);
+  // With `resume_time` > 0 (a restart), rows after it are dropped and new
+  // ones appended; otherwise the file starts afresh.
+  explicit MonitorLog(const std::string& path, double resume_time = 0.0);
   ~MonitorLog();
   MonitorLog(const MonitorLog&) = delete;
   MonitorLog& operator=(const MonitorLog&) = delete;

@@ -1,6 +1,6 @@
 #include "io/outlet_log.hpp"
 
-#include "io/atomic_file.hpp"
+#include "io/csv_rows.hpp"
 
 #include <cerrno>
 #include <cstdlib>
@@ -12,28 +12,11 @@
 
 namespace winnow {
 
-namespace {
-
-// A restart continues at `time`: rows the first run wrote after it (it ran
-// on past its last checkpoint) are dropped, so no interval is counted twice.
-void drop_rows_after(const std::string& path, double time) {
-  std::ifstream in(path);
-  std::string line, kept;
-  for (bool header = true; std::getline(in, line); header = false) {
-    if (!header && !(std::strtod(line.c_str(), nullptr) <= time * (1.0 + 1e-12))) break;
-    kept += line + '\n';
-  }
-  in.close();
-  write_file_atomically(path, kept, Durability::buffered);
-}
-
-}  // namespace
-
 OutletLog::OutletLog(const std::string& path, const std::vector<std::string>& names, const OutletTotals& start,
                      double time)
     : last_(start), last_time_(time) {
   const bool append = time > 0.0 && std::filesystem::exists(path);
-  if (append) drop_rows_after(path, time);
+  if (append) drop_csv_rows_after(path, time);
   file_ = std::fopen(path.c_str(), append ? "a" : "w");
   if (!file_) throw std::runtime_error(fmt::format("cannot write {}: {}", path, std::strerror(errno)));
   if (append) return;

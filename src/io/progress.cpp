@@ -20,9 +20,10 @@ std::string format_step_rate(double rate) {
   return fmt::format("{:.3g} s/step", 1.0 / rate);
 }
 
-Progress::Progress(double end_time, double interval_seconds, std::FILE* out)
-    : end_time_(end_time), interval_(interval_seconds), out_(out), tty_(isatty(fileno(out)) != 0),
-      start_(clock::now()), last_(start_) {}
+Progress::Progress(double end_time, double interval_seconds, std::FILE* out, double start_time, long start_steps)
+    : end_time_(end_time), start_time_(start_time), interval_(interval_seconds), out_(out),
+      tty_(isatty(fileno(out)) != 0), start_(clock::now()), last_(start_), start_steps_(start_steps),
+      last_steps_(start_steps) {}
 
 double Progress::elapsed() const { return std::chrono::duration<double>(clock::now() - start_).count(); }
 
@@ -31,7 +32,9 @@ bool Progress::due() const { return std::chrono::duration<double>(clock::now() -
 std::string Progress::line(double sim_time, long steps, const std::string& extra) const {
   const double wall = elapsed();
   const double frac = end_time_ > 0 ? sim_time / end_time_ : 1.0;
-  const double eta = frac > 0 ? wall * (1.0 - frac) / frac : NAN;
+  const double span = end_time_ - start_time_;  // what this run has to cover
+  const double run_frac = span > 0 ? (sim_time - start_time_) / span : 1.0;
+  const double eta = run_frac > 0 ? wall * (1.0 - run_frac) / run_frac : NAN;
   return fmt::format("t = {:.4g} / {:.4g} s ({:5.1f}%) | step {} | {} | elapsed {} | ETA {}{}", sim_time,
                      end_time_, 100.0 * frac, steps, format_step_rate(rate_), format_duration(wall), format_duration(eta),
                      extra.empty() ? "" : " | " + extra);
@@ -54,7 +57,7 @@ void Progress::update(double sim_time, long steps, const std::string& extra, boo
 
 void Progress::finish(double sim_time, long steps, const std::string& extra) {
   const double wall = elapsed();
-  rate_ = wall > 0 ? double(steps) / wall : 0.0;
+  rate_ = wall > 0 ? double(steps - start_steps_) / wall : 0.0;
   const std::string l = line(sim_time, steps, extra);
   std::fprintf(out_, tty_ ? "\r\033[K%s\n" : "%s\n", l.c_str());
   std::fflush(out_);

@@ -10,7 +10,9 @@ namespace winnow {
 
 class Progress {
  public:
-  Progress(double end_time, double interval_seconds, std::FILE* out);
+  // `start_time`, `start_steps`: where this run began (a restart's time and
+  // step count), so that the ETA and the rate are this run's own.
+  Progress(double end_time, double interval_seconds, std::FILE* out, double start_time = 0.0, long start_steps = 0);
   // Prints if the interval has passed since the last line (or `force`).
   void update(double sim_time, long steps, const std::string& extra, bool force = false);
   void finish(double sim_time, long steps, const std::string& extra);
@@ -22,12 +24,12 @@ class Progress {
   std::string line(double sim_time, long steps, const std::string& extra) const;
 
   using clock = std::chrono::steady_clock;
-  double end_time_;
+  double end_time_, start_time_;
   double interval_;
   std::FILE* out_;
   bool tty_;
   clock::time_point start_, last_;
-  long last_steps_ = 0;
+  long start_steps_, last_steps_;
   double rate_ = 0.0;
 };
 

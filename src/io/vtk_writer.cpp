@@ -164,8 +164,12 @@ int PvdSeries::keep_existing_before(double time) {
   while (std::fgets(line, sizeof line, f)) {
     double t = 0.0;
     char file[1024];
+    // Strictly before: the frame a run wrote as it stopped, at the restart
+    // time itself, is not kept (the .pvd holds 9 significant digits, hence
+    // the margin), so the resumed series is the one a run that never
+    // stopped writes.
     if (std::sscanf(line, "<DataSet timestep=\"%lf\" group=\"\" part=\"0\" file=\"%1023[^\"]\"", &t, file) == 2 &&
-        t < time)
+        t < time * (1.0 - 1e-9))
       frames_.emplace_back(t, file);
   }
   std::fclose(f);

@@ -13,7 +13,9 @@
 #include "core/stage_timer.hpp"
 #include "coupling/fluid_coupling.hpp"
 #include "io/atomic_file.hpp"
+#include "dem/unstable_state.hpp"
 #include "io/checkpoint.hpp"
+#include "io/instability_advice.hpp"
 #include "io/placement_check.hpp"
 #include "io/frame_writer.hpp"
 #include "io/outlet_log.hpp"
@@ -115,6 +117,7 @@ class DemServer {
   std::uint32_t expected_parts_ = 1;
   long refused_ = 0;  // connections refused while waiting for the parts
   long start_step_ = 0;  // the DEM step the server started from (0, or a restart's)
+  double fastest_gas_ = 0.0;  // the largest gas speed |u| of the last FIELDS, m/s
   std::uint32_t capabilities_ = 0;
   std::uint64_t cells_ = 0;
   std::int64_t last_step_ = 0;
@@ -386,8 +389,8 @@ void DemServer::check_results(std::int64_t step) const {
                                           parts_[k].index, c - parts_[k].offset);
     if (!finite)
       throw LinkError(WINNOW_ERR_SERVER, fmt::format("step {}: the coupling results of {} are not finite (void "
-                                                     "fraction {}); the DEM state has gone non-finite",
-                                                     step, where, e));
+                                                     "fraction {}); the DEM state has gone non-finite: {}",
+                                                     step, where, e, instability_advice(case_, fastest_gas_)));
     throw LinkError(WINNOW_ERR_DATA,
                     fmt::format("step {}: {} holds more solid than its volume (void fraction {:.4g}). Most likely "
                                 "particles lie outside the CFD mesh, and each counts in its nearest cell: the mesh "
@@ -459,6 +462,8 @@ void DemServer::handle_fields(std::int64_t step, std::vector<ReceivedMessage>& m
     std::copy(m.velocity_gradient, m.velocity_gradient + 9 * p.cells, &f.velocity_gradient[p.offset].m[0]);
     std::copy(m.pressure_gradient, m.pressure_gradient + 3 * p.cells, &f.pressure_gradient[p.offset].x);
   }
+  fastest_gas_ = 0.0;  // for the advice of a run that goes unstable (io/instability_advice.hpp)
+  for (const Vec3& u : f.velocity) fastest_gas_ = std::max(fastest_gas_, std::hypot(u.x, u.y, u.z));
   times_.decode += monotonic_seconds() - t;
   t = monotonic_seconds();
   // The first field recomputes the forces: DEM and coupling work, reported
@@ -572,7 +577,7 @@ int DemServer::run() {
     for (const std::string& line : placement_warnings(case_)) std::fprintf(log_, "%s\n", line.c_str());
   open_listener();
   progress_ = std::make_unique<Progress>(options_.progress_end_time > 0.0 ? options_.progress_end_time : end_time_,
-                                         case_.output.progress_interval, log_);
+                                         case_.output.progress_interval, log_, sys_.time(), sys_.step_count());
   start_step_ = sys_.step_count();
   try {
     accept_parts();
@@ -636,10 +641,19 @@ int DemServer::run() {
     }
     write_timing_summary();
     return kServeLinkFailed;
+  } catch (const UnstableStateError& e) {
+    // The DEM went non-finite: the client learns why, with the likely cause,
+    // instead of finding the connection closed. No checkpoint of such a
+    // state: the last one written stays.
+    const UnstableStateError told(fmt::format("{}: {}; no checkpoint of this state was written (the last one, if "
+                                              "any, is {})",
+                                              e.what(), instability_advice(case_, fastest_gas_), checkpoint_));
+    for (Part& p : parts_) p.link.send_error(WINNOW_ERR_SERVER, told.what());
+    write_timing_summary();
+    throw told;
   } catch (const std::exception& e) {
-    // The DEM itself failed (an unstable run: particles gone non-finite):
-    // the client learns why instead of finding the connection closed. No
-    // checkpoint of such a state; the caller reports the error.
+    // Another failure of the DEM itself: the client learns why. No
+    // checkpoint; the caller reports the error.
     for (Part& p : parts_) p.link.send_error(WINNOW_ERR_SERVER, e.what());
     write_timing_summary();
     throw;
