@@ -716,3 +716,70 @@ TEST(Link, SplitMeshGivesTheSameResultsAsOneConnection) {
   for (double e : one.void_fraction) solid += 1.0 - e;
   EXPECT_GT(solid, 0.0);
 }
+
+// docs/protocol.md, MESH: every MESH's start time must be the DEM's clock
+// (within dt_F / 2), a fresh server's included: it is at t = 0, and a
+// client that starts at 0.5 s is refused (ERROR code 8 naming both clocks)
+// instead of coupling two clocks that disagree. Nothing was served, so no
+// checkpoint is written.
+TEST(Link, FreshServerRefusesAClientClockThatIsNotZero) {
+  const fs::path dir = fresh_dir("fresh_clock");
+  KillOnExit guard;
+  const Process server = start_server(dir, "tcp://127.0.0.1:0");
+  guard.pids.push_back(server.pid);
+  const std::string address = wait_for_address(dir / "address", server);
+  ASSERT_FALSE(address.empty());
+  const Process client = spawn({WINNOW_EXAMPLE_CLIENT, address, "--steps", "3", "--start-time", "0.5"}, dir, "client");
+  guard.pids.push_back(client.pid);
+  const int client_status = wait_for(client, 60.0);
+  const int server_status = wait_for(server, 60.0);
+  EXPECT_TRUE(WIFEXITED(client_status) && WEXITSTATUS(client_status) == 1) << read_text(client.err);
+  EXPECT_NE(read_text(client.err).find("WINNOW_ERR_DATA"), std::string::npos) << read_text(client.err);
+  EXPECT_NE(read_text(client.err).find("the CFD clock is at 0.5 s but the DEM is at 0 s"), std::string::npos)
+      << read_text(client.err);
+  EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) == 3) << read_text(server.err);
+  EXPECT_FALSE(fs::exists(dir / "out" / "checkpoint.wnc"));
+  fs::remove_all(dir);
+}
+
+// docs/protocol.md, Framing: once the client is welcomed, a message that
+// fails its checks ends the run, not only the connection (one connection
+// carries one run): an OUTPUT that announces a payload (OUTPUT and END
+// carry none) is answered with ERROR code 6 in words, and the server exits
+// with status 3.
+TEST(Link, BadMessageAfterWelcomeEndsTheServer) {
+  const fs::path dir = fresh_dir("bad_after_welcome");
+  KillOnExit guard;
+  const Process server = start_server(dir, "tcp://127.0.0.1:0");
+  guard.pids.push_back(server.pid);
+  const std::string address = wait_for_address(dir / "address", server);
+  ASSERT_FALSE(address.empty());
+  int fd = -1;
+  winnow_wire_error err{};
+  ASSERT_EQ(winnow_dial(address.c_str(), 10.0, &fd, &err), WINNOW_OK) << err.text;
+  send_raw(fd, hello_bytes("raw test client"));
+  winnow_wire_header h{};
+  std::uint8_t* payload = nullptr;
+  ASSERT_EQ(winnow_receive_message(fd, 1 << 20, 30.0, &h, &payload, &err), WINNOW_OK) << err.text;
+  EXPECT_EQ(h.type, WINNOW_MSG_WELCOME);
+  std::free(payload);
+  payload = nullptr;
+  // An OUTPUT header announcing 8 bytes, and the 8 bytes.
+  winnow_wire_header output{WINNOW_PROTOCOL_VERSION, WINNOW_MSG_OUTPUT, 0, 8, 0};
+  std::vector<std::uint8_t> bytes(WINNOW_WIRE_HEADER_SIZE + 8, 0);
+  winnow_wire_encode_header(&output, bytes.data());
+  send_raw(fd, bytes);
+  ASSERT_EQ(winnow_receive_message(fd, 1 << 20, 30.0, &h, &payload, &err), WINNOW_OK) << err.text;
+  ASSERT_EQ(h.type, WINNOW_MSG_ERROR);
+  winnow_msg_error e{};
+  ASSERT_EQ(winnow_wire_decode_error(payload, h.length, &e, &err), WINNOW_OK) << err.text;
+  EXPECT_EQ(e.code, unsigned(WINNOW_ERR_PROTOCOL));
+  EXPECT_NE(std::string(e.text, e.text_length).find("OUTPUT announces a payload of 8 bytes; it carries none"),
+            std::string::npos)
+      << std::string(e.text, e.text_length);
+  std::free(payload);
+  winnow_socket_close(fd);
+  const int server_status = wait_for(server, 60.0);
+  EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) == 3) << read_text(server.err);
+  fs::remove_all(dir);
+}

@@ -105,7 +105,8 @@ static uint32_t allowed_flags(uint16_t type) {
 /* The DEM summary block that follows RESULTS' arrays when flagged. */
 enum { summary_bytes = 8 * WINNOW_DEM_SUMMARY_VALUES };
 
-/* The spec's order: magic, version, type, reserved, length; then flags. */
+/* The spec's order: magic, version, type, reserved, length; then flags, then
+ * the empty payload of OUTPUT and END. */
 int winnow_wire_decode_header(const uint8_t in[WINNOW_WIRE_HEADER_SIZE], uint64_t max_payload,
                               winnow_wire_header* h, winnow_wire_error* err) {
   uint32_t reserved = get_u32(in + 12);
@@ -132,6 +133,10 @@ int winnow_wire_decode_header(const uint8_t in[WINNOW_WIRE_HEADER_SIZE], uint64_
   if (h->flags & ~allowed_flags(h->type))
     return fail(err, WINNOW_ERR_PROTOCOL, "%s header has flags 0x%08" PRIX32 "; bits 0x%08" PRIX32 " are not defined for it",
                 winnow_message_name(h->type), h->flags, h->flags & ~allowed_flags(h->type));
+  /* OUTPUT and END carry nothing: a length is refused before it is read. */
+  if ((h->type == WINNOW_MSG_OUTPUT || h->type == WINNOW_MSG_END) && h->length != 0)
+    return fail(err, WINNOW_ERR_PROTOCOL, "%s announces a payload of %" PRIu64 " bytes; it carries none (length 0)",
+                winnow_message_name(h->type), h->length);
   return ok(err);
 }
 

@@ -159,6 +159,20 @@ TEST(WireHeader, RefusesUndefinedFlags) {
   EXPECT_EQ(winnow_wire_decode_header(b.data(), kMaxPayload, &h, &err), WINNOW_OK);
 }
 
+// OUTPUT and END carry nothing (docs/protocol.md): a length is refused in
+// the header, before any payload is read.
+TEST(WireHeader, RefusesPayloadOnOutputAndEnd) {
+  for (uint16_t type : {uint16_t(WINNOW_MSG_OUTPUT), uint16_t(WINNOW_MSG_END)}) {
+    auto b = header_bytes(type, 8, 4);
+    winnow_wire_header h{};
+    winnow_wire_error err{};
+    EXPECT_EQ(winnow_wire_decode_header(b.data(), kMaxPayload, &h, &err), WINNOW_ERR_PROTOCOL) << type;
+    EXPECT_TRUE(contains(err.text, "announces a payload of 8 bytes; it carries none")) << err.text;
+    b = header_bytes(type, 0, 4);
+    EXPECT_EQ(winnow_wire_decode_header(b.data(), kMaxPayload, &h, &err), WINNOW_OK) << err.text;
+  }
+}
+
 TEST(WireHeader, MessageNames) {
   EXPECT_STREQ(winnow_message_name(WINNOW_MSG_HELLO), "HELLO");
   EXPECT_STREQ(winnow_message_name(WINNOW_MSG_RESULTS), "RESULTS");
