@@ -16,14 +16,14 @@
 namespace {
 
 int run_dem(const std::string& case_path, const winnow::RunOptions& options) {
-  const winnow::DemCase c = winnow::read_dem_case(case_path);
-  winnow::run_dem_case(c, options, stdout);
+  winnow::DemCase c = winnow::read_dem_case(case_path);
+  winnow::run_dem_case(std::move(c), options, stdout);
   return 0;
 }
 
 int serve_dem(const std::string& case_path, const winnow::ServeOptions& options) {
-  const winnow::DemCase c = winnow::read_dem_case(case_path);
-  return winnow::serve_dem_case(c, options, stdout);
+  winnow::DemCase c = winnow::read_dem_case(case_path);
+  return winnow::serve_dem_case(std::move(c), options, stdout);
 }
 
 // One "key value" line each, for people and for scripts (run-coupled

@@ -42,13 +42,7 @@ UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1" \
   "$work/corpus" "$here/corpus" >"$log" 2>&1
 rc=$?
 set -e
-if [ "$rc" -ne 0 ]; then
-  tail -n 60 "$log" >&2
-  echo "run_fuzz: FAILED (exit $rc); reproducer(s) in $work/artifacts:" >&2
-  ls -l "$work/artifacts" >&2 || true
-  exit 1
-fi
-runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
-speed=$(grep -o 'stat::average_exec_per_sec: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+. "$here/libfuzzer_verdict.sh"
+libfuzzer_verdict run_fuzz "$rc" "$log" "$work/artifacts" || exit 1
 grep '^stat::' "$log" || true
-echo "run_fuzz: passed: $runs runs in ${seconds} s ($speed exec/s)"
+echo "run_fuzz: passed: $FUZZ_RUNS runs in ${seconds} s ($FUZZ_SPEED exec/s)"

@@ -149,6 +149,32 @@ TEST(Checkpoint, DamagedFilesAreRefusedWithTheReason) {
   EXPECT_EQ(restart_error(good), "");
 }
 
+// A file whose checksum holds but whose state is not one a run writes — a
+// NaN position, a zero radius — is refused by the reader with the particle
+// named, before a restore hands it to a kernel (the reader fuzzer found a
+// NaN position reaching the feed's overlap grid: docs/fuzzing.md).
+TEST(Checkpoint, NonFiniteOrNonPositiveParticleValuesAreRefused) {
+  DemSystem sys = pour().make();
+  sys.run(20);
+  const std::string bad = scratch_file("nonfinite.wnc");
+  DemState s = sys.save();
+  s.particles.pos[7].y = NAN;
+  write_checkpoint(bad, s);
+  EXPECT_NE(restart_error(bad).find("particle 7 (id " + std::to_string(s.particles.id[7]) +
+                                    ") has a non-finite position"),
+            std::string::npos)
+      << restart_error(bad);
+  s = sys.save();
+  s.particles.vel[3].x = INFINITY;
+  write_checkpoint(bad, s);
+  EXPECT_NE(restart_error(bad).find("non-finite position, velocity or spin"), std::string::npos) << restart_error(bad);
+  s = sys.save();
+  s.particles.radius[5] = 0.0;
+  write_checkpoint(bad, s);
+  EXPECT_NE(restart_error(bad).find("particle 5"), std::string::npos) << restart_error(bad);
+  EXPECT_NE(restart_error(bad).find("must be positive"), std::string::npos) << restart_error(bad);
+}
+
 // A checkpoint does not fit a case with other walls or another time step.
 TEST(Checkpoint, MismatchedCaseIsRefused) {
   DemSystem sys = pour().make();

@@ -83,7 +83,7 @@ TEST(InstabilityAdvice, AbsurdInitialVelocityIsNamed) {
 TEST(InstabilityAdvice, FastWallIsNamedWithItsTable) {
   const DemCase c = settling_bed_with("max = \\[0\\.1728, 0\\.1728, 0\\.1\\]",
                                       "max = [0.1728, 0.1728, 0.1]\nvelocity = [1e5, 0.0, 0.0]");
-  const std::string cause = instability_cause(c);
+  const std::string cause = instability_cause(c, case_motion(c));
   EXPECT_NE(cause.find("[[wall]] 1 motion"), std::string::npos) << cause;
 }
 
@@ -91,15 +91,15 @@ TEST(InstabilityAdvice, FastWallIsNamedWithItsTable) {
 // (tests/test_link.cpp, Link.UnstableDemIsReportedToTheClient, end to end).
 TEST(InstabilityAdvice, FastGasIsNamedInACoupledRun) {
   const DemCase c = read_dem_case(kSource + "/cases/settling_bed/case.toml");
-  EXPECT_EQ(instability_cause(c, 1.0), "");  // 1 m/s moves a sphere 0.02 radii a step
-  const std::string cause = instability_cause(c, 1e9);
+  EXPECT_EQ(instability_cause(c, case_motion(c), 1.0), "");  // 1 m/s moves a sphere 0.02 radii a step
+  const std::string cause = instability_cause(c, case_motion(c), 1e9);
   EXPECT_NE(cause.find("gas velocity the CFD side sent"), std::string::npos) << cause;
 }
 
 // Without a cause in the case, the time step is what the advice names.
 TEST(InstabilityAdvice, SoundCaseAdvisesTheTimeStep) {
   const DemCase c = read_dem_case(kSource + "/cases/settling_bed/case.toml");
-  const std::string advice = instability_advice(c);
+  const std::string advice = instability_advice(c, case_motion(c));
   EXPECT_NE(advice.find("reduce [simulation] time_step or rayleigh_fraction"), std::string::npos) << advice;
   EXPECT_NE(advice.find("20% of the Rayleigh time"), std::string::npos) << advice;
 }
@@ -119,7 +119,7 @@ TEST(InstabilityAdvice, NoBundledCaseHasACause) {
       if (std::string(e.what()).find("No such file or directory") != std::string::npos) continue;
       throw;
     }
-    EXPECT_EQ(instability_cause(c), "") << file;
+    EXPECT_EQ(instability_cause(c, case_motion(c)), "") << file;
     ++checked;
   }
   EXPECT_GE(checked, 5);

@@ -179,7 +179,9 @@ HostParticles Inserter::insert(double t, const HostParticles& existing, std::int
   neighbourhood(largest, lo, hi);
   for (std::size_t i = 0; i < existing.pos.size(); ++i) {
     const Vec3 x = existing.pos[i];
-    if (x.x < lo.x || x.x > hi.x || x.y < lo.y || x.y > hi.y || x.z < lo.z || x.z > hi.z) continue;
+    // Written so that a non-finite position (never in a sound state) is
+    // left out too rather than hashed (found by fuzz/readers/checkpoint_fuzz.cpp).
+    if (!(x.x >= lo.x && x.x <= hi.x && x.y >= lo.y && x.y <= hi.y && x.z >= lo.z && x.z <= hi.z)) continue;
     grid.add(x, existing.radius[i]);
   }
   auto find_spot = [&](double r, Vec3& x) {

@@ -1,6 +1,7 @@
 #include "io/checkpoint.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
 #include <set>
@@ -199,6 +200,18 @@ DemState read_checkpoint(const std::string& path) {
     for (std::size_t len : {f.host_cell.size(), f.drag_force.size(), f.fluid_velocity.size(),
                             f.drag_coefficient.size(), f.void_fraction.size()})
       if (len != n) r.fail("the fluid-force sections differ in length from the particles");
+  }
+  // No run writes a non-finite state (the drivers stop first), so a file
+  // that holds one is damaged: refused before any kernel sees it (found by
+  // fuzz/readers/checkpoint_fuzz.cpp: a NaN position reached the feed's
+  // overlap grid).
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 x = p.pos[i], v = p.vel[i], w = p.omega[i];
+    if (!std::isfinite(x.x + x.y + x.z) || !std::isfinite(v.x + v.y + v.z) || !std::isfinite(w.x + w.y + w.z))
+      r.fail(fmt::format("particle {} (id {}) has a non-finite position, velocity or spin", i, p.id[i]));
+    if (!(p.radius[i] > 0.0 && std::isfinite(p.radius[i])) || !(p.mass[i] > 0.0 && std::isfinite(p.mass[i])))
+      r.fail(fmt::format("particle {} (id {}) has radius {} and mass {}; both must be positive", i, p.id[i],
+                         p.radius[i], p.mass[i]));
   }
   // Indices must stay inside the arrays they index.
   const std::size_t m = l.partner.size();

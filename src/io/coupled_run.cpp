@@ -184,6 +184,7 @@ class CoupledRun {
   cfd::StepStats last_{};
   int dem_link_substeps_ = 0;
   long start_step_ = 0;  // CFD steps done before this run (a restart's)
+  std::size_t initial_particles_ = 0;  // the case's spheres (the server holds them)
   std::unique_ptr<FluidCheckpoint> restart_;
   std::string fluid_checkpoint_;
   long fluid_checkpoint_step_ = -1;
@@ -191,6 +192,9 @@ class CoupledRun {
 
 CoupledRun::CoupledRun(const std::string& case_path, const CoupledRunOptions& o, std::FILE* log)
     : dem_(read_dem_case(case_path)), cfd_(read_cfd_case(case_path)), options_(o), log_(log) {
+  // The DEM server reads the spheres itself; this side needs only their count.
+  initial_particles_ = dem_.particles.size();
+  dem_.particles = HostParticles{};
   dir_ = o.output_directory.empty() ? cfd_.output_directory : o.output_directory;
   end_time_ = o.end_time > 0.0 ? o.end_time : cfd_.end_time;
   std::filesystem::create_directories(dir_);
@@ -251,7 +255,7 @@ void CoupledRun::connect(const std::string& address) {
   if (start_step_ == 0) solver_->set_void_fraction(eps_);
   std::fprintf(log_, "winnow run: case '%s' | fluid %d x %d x %d cells, dt %.4g s | %zu particles | DEM server %s\n",
                dem_.name.c_str(), cfd_.grid.nx(), cfd_.grid.ny(), cfd_.grid.nz(), cfd_.solver.time_step,
-               dem_.particles.size(), address.c_str());
+               initial_particles_, address.c_str());
   std::fprintf(log_, "output: %s (fluid.pvd, particles.pvd, monitors.csv; DEM server log dem_server.log)\n",
                dir_.c_str());
   if (start_step_ > 0)

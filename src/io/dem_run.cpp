@@ -98,7 +98,7 @@ struct LastCheckpoint {
   std::string path;
 };
 
-RunSummary run_steps(const DemCase& c, const RunOptions& options, std::FILE* log, LastCheckpoint& saved) {
+RunSummary run_steps(DemCase& c, const RunOptions& options, std::FILE* log, LastCheckpoint& saved) {
   const double end_time = options.end_time > 0.0 ? options.end_time : c.end_time;
   const std::string dir = options.output_directory.empty() ? c.output.directory : options.output_directory;
   DemSystem sys(c.particles, c.walls, c.materials, c.overrides, c.settings);
@@ -117,6 +117,7 @@ RunSummary run_steps(const DemCase& c, const RunOptions& options, std::FILE* log
     check_initial_overlap(sys, log);
     for (const std::string& line : placement_warnings(c)) std::fprintf(log, "%s\n", line.c_str());
   }
+  c.particles = HostParticles{};  // the system holds them now
   const std::string checkpoint = (std::filesystem::path(dir) / "checkpoint.wnc").string();
   const long first_step = sys.step_count();
   FrameWriter frames(dir, sys.time());
@@ -183,15 +184,16 @@ RunSummary run_steps(const DemCase& c, const RunOptions& options, std::FILE* log
 
 }  // namespace
 
-RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* log) {
+RunSummary run_dem_case(DemCase c, const RunOptions& options, std::FILE* log) {
   LastCheckpoint saved;
+  const CaseMotion motion = case_motion(c);  // before run_steps releases the spheres
   try {
     return run_steps(c, options, log, saved);
   } catch (const UnstableStateError& e) {
     const std::string last = saved.time >= 0.0 ? fmt::format("; the last checkpoint, at t = {:.6g} s, is {}",
                                                              saved.time, saved.path)
                                                : "; no checkpoint of this run was written";
-    throw UnstableStateError(fmt::format("{}: {}{}", e.what(), instability_advice(c), last));
+    throw UnstableStateError(fmt::format("{}: {}{}", e.what(), instability_advice(c, motion), last));
   }
 }
 

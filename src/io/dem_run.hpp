@@ -27,6 +27,9 @@ struct RunSummary {
   TransferCounters step_copies;  // host<->device copies made by the steps (not by output)
 };
 
-RunSummary run_dem_case(const DemCase& c, const RunOptions& options, std::FILE* log);
+// Takes the case by value: its spheres are released once the system holds
+// them (a large bed's host copy, 196 B a sphere; pass std::move(c) when the
+// caller is done with it).
+RunSummary run_dem_case(DemCase c, const RunOptions& options, std::FILE* log);
 
 }  // namespace winnow

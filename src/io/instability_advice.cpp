@@ -36,7 +36,7 @@ double particle_extent(const HostParticles& p) {
   return norm(hi - lo);
 }
 
-Speed fastest(const DemCase& c) {
+Speed fastest_speed(const DemCase& c) {
   Speed s;
   const auto consider = [&](double v, const std::string& where) {
     if (!(v <= s.value)) s = {v, where};  // a non-finite speed wins too
@@ -60,7 +60,7 @@ Speed fastest(const DemCase& c) {
   return s;
 }
 
-double smallest_radius(const DemCase& c) {
+double smallest_radius_of(const DemCase& c) {
   double r = INFINITY;
   for (double x : c.particles.radius) r = std::min(r, x);
   for (const InsertionSpec& ins : c.settings.insertions) r = std::min(r, ins.size.min_radius());
@@ -69,8 +69,13 @@ double smallest_radius(const DemCase& c) {
 
 }  // namespace
 
-std::string instability_cause(const DemCase& c, double gas_speed) {
-  const double dt = c.settings.time_step, r = smallest_radius(c);
+CaseMotion case_motion(const DemCase& c) {
+  const Speed v = fastest_speed(c);
+  return {smallest_radius_of(c), v.value, v.where};
+}
+
+std::string instability_cause(const DemCase& c, const CaseMotion& m, double gas_speed) {
+  const double dt = c.settings.time_step, r = m.smallest_radius;
   if (!(r > 0.0) || !std::isfinite(r)) return "";
   const double allowed = kRadiusFractionPerStep * r;
   const double g = magnitude(c.settings.gravity), fall = g * dt * dt;
@@ -86,7 +91,7 @@ std::string instability_cause(const DemCase& c, double gas_speed) {
         "towards, moves a sphere {:.3g} m in one DEM step (dt = {:.3g} s), {:.3g} times the smallest radius {:.3g} m; "
         "check the CFD side's velocity field (its inlet, its own stability) rather than the DEM time step",
         gas_speed, gas_speed * dt, dt, gas_speed * dt / r, r);
-  const Speed v = fastest(c);
+  const Speed v{m.fastest, m.fastest_where};
   if (!(v.value * dt <= allowed))
     return fmt::format(
         "the likely cause is {}: {:.3g} m/s moves a sphere {:.3g} m in one step (dt = {:.3g} s), {:.3g} times the "
@@ -95,8 +100,8 @@ std::string instability_cause(const DemCase& c, double gas_speed) {
   return "";
 }
 
-std::string instability_advice(const DemCase& c, double gas_speed) {
-  const std::string cause = instability_cause(c, gas_speed);
+std::string instability_advice(const DemCase& c, const CaseMotion& m, double gas_speed) {
+  const std::string cause = instability_cause(c, m, gas_speed);
   if (!cause.empty()) return cause;
   const double dt = c.settings.time_step;
   return fmt::format(

@@ -74,7 +74,7 @@ bool same_secret(const std::string& a, const char* b, std::size_t b_length) {
 
 class DemServer {
  public:
-  DemServer(const DemCase& c, const ServeOptions& o, std::FILE* log);
+  DemServer(DemCase& c, const ServeOptions& o, std::FILE* log);
   ~DemServer() {
     if (listening_) winnow_listener_close(&listener_);
   }
@@ -103,7 +103,8 @@ class DemServer {
   void write_timing_summary();
   void record_step(std::int64_t step);
 
-  const DemCase& case_;
+  DemCase& case_;  // its spheres are released once the system holds them (run())
+  CaseMotion motion_;  // taken before: what an unstable run's advice needs of them
   ServeOptions options_;
   std::FILE* log_;
   std::string dir_, checkpoint_;
@@ -142,8 +143,8 @@ class DemServer {
   CouplingTimings coupling_before_;
 };
 
-DemServer::DemServer(const DemCase& c, const ServeOptions& o, std::FILE* log)
-    : case_(c), options_(o), log_(log),
+DemServer::DemServer(DemCase& c, const ServeOptions& o, std::FILE* log)
+    : case_(c), motion_(case_motion(c)), options_(o), log_(log),
       dir_(o.output_directory.empty() ? c.output.directory : o.output_directory),
       checkpoint_((std::filesystem::path(dir_) / "checkpoint.wnc").string()),
       end_time_(o.end_time > 0.0 ? o.end_time : c.end_time), token_(server_token()),
@@ -390,7 +391,7 @@ void DemServer::check_results(std::int64_t step) const {
     if (!finite)
       throw LinkError(WINNOW_ERR_SERVER, fmt::format("step {}: the coupling results of {} are not finite (void "
                                                      "fraction {}); the DEM state has gone non-finite: {}",
-                                                     step, where, e, instability_advice(case_, fastest_gas_)));
+                                                     step, where, e, instability_advice(case_, motion_, fastest_gas_)));
     throw LinkError(WINNOW_ERR_DATA,
                     fmt::format("step {}: {} holds more solid than its volume (void fraction {:.4g}). Most likely "
                                 "particles lie outside the CFD mesh, and each counts in its nearest cell: the mesh "
@@ -575,6 +576,7 @@ void DemServer::write_output(bool force) {
 int DemServer::run() {
   if (sys_.step_count() == 0)
     for (const std::string& line : placement_warnings(case_)) std::fprintf(log_, "%s\n", line.c_str());
+  case_.particles = HostParticles{};  // the system holds them now
   open_listener();
   progress_ = std::make_unique<Progress>(options_.progress_end_time > 0.0 ? options_.progress_end_time : end_time_,
                                          case_.output.progress_interval, log_, sys_.time(), sys_.step_count());
@@ -647,7 +649,7 @@ int DemServer::run() {
     // state: the last one written stays.
     const UnstableStateError told(fmt::format("{}: {}; no checkpoint of this state was written (the last one, if "
                                               "any, is {})",
-                                              e.what(), instability_advice(case_, fastest_gas_), checkpoint_));
+                                              e.what(), instability_advice(case_, motion_, fastest_gas_), checkpoint_));
     for (Part& p : parts_) p.link.send_error(WINNOW_ERR_SERVER, told.what());
     write_timing_summary();
     throw told;
@@ -687,7 +689,7 @@ std::string server_token() {
   return std::string(buf, length);
 }
 
-int serve_dem_case(const DemCase& c, const ServeOptions& options, std::FILE* log) {
+int serve_dem_case(DemCase c, const ServeOptions& options, std::FILE* log) {
   DemServer server(c, options, log);
   return server.run();
 }

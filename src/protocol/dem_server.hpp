@@ -35,7 +35,9 @@ constexpr int kServeLinkFailed = 3;   // the link failed mid-run; a checkpoint w
 // Runs the server until the run ends; returns an exit status. Throws
 // (CaseError, std::runtime_error) for problems found before any client
 // connected: a bad address, a missing token, an unreadable checkpoint.
-int serve_dem_case(const DemCase& c, const ServeOptions& options, std::FILE* log);
+// Takes the case by value: its spheres are released once the system holds
+// them (pass std::move(c) when the caller is done with it).
+int serve_dem_case(DemCase c, const ServeOptions& options, std::FILE* log);
 
 // The shared secret from WINNOW_TOKEN, else the contents of the file named
 // by WINNOW_TOKEN_FILE (protocol/token.h, the client library's rule); "" if
