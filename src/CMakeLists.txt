@@ -47,6 +47,7 @@ endif()
 
 add_library(winnow_io STATIC
   io/case_file.cpp
+  io/shared_tables.cpp
   io/toml_reader.cpp
   io/vtk_writer.cpp
   io/progress.cpp

@@ -9,6 +9,7 @@
 #include "dem/time_step.hpp"
 #include "io/checkpoint.hpp"
 #include "io/memory_estimate.hpp"
+#include "io/shared_tables.hpp"
 #include "io/stl_reader.hpp"
 #include "io/toml_reader.hpp"
 
@@ -447,14 +448,11 @@ void read_lattices(TableReader& top, DemCase& c, const MaterialIndex& index) {
 }
 
 void read_simulation(TableReader& top, DemCase& c, double& user_dt, double& fraction) {
-  const toml::table* t = top.table("simulation");
-  if (!t) top.fail_here("the [simulation] table is required (it holds end_time)");
-  TableReader r(*t, c.file, "[simulation]");
-  c.end_time = r.number("end_time", std::nullopt, positive());
-  user_dt = r.number("time_step", 0.0, non_negative());
-  fraction = r.number("rayleigh_fraction", default_rayleigh_fraction, in_range(1e-6, 1.0));
-  c.settings.gravity = r.vec3("gravity", Vec3{0.0, 0.0, -9.81});
-  r.finish();
+  const SimulationTable sim = read_simulation_table(top);
+  c.end_time = sim.end_time;
+  user_dt = sim.time_step;
+  fraction = sim.rayleigh_fraction;
+  c.settings.gravity = sim.gravity;
 }
 
 void read_contact(TableReader& top, DemCase& c) {
@@ -499,20 +497,7 @@ void read_domain(TableReader& top, DemCase& c) {
   r.finish();
 }
 
-void read_output(TableReader& top, DemCase& c) {
-  const std::filesystem::path case_dir = std::filesystem::path(c.file).parent_path();
-  c.output.directory = (case_dir / "results").string();
-  const toml::table* t = top.table("output");
-  if (!t) return;
-  TableReader r(*t, c.file, "[output]");
-  const std::string dir = r.string("directory", std::string("results"));
-  c.output.directory = std::filesystem::path(dir).is_absolute() ? dir : (case_dir / dir).string();
-  c.output.interval = r.number("interval", 0.0, non_negative());
-  c.output.progress_interval = r.number("progress_interval", 2.0, positive());
-  c.output.checkpoint_interval = r.number("checkpoint_interval", 0.0, non_negative());
-  c.output.outlet_interval = r.number("outlet_interval", 0.0, non_negative());
-  r.finish();
-}
+void read_output(TableReader& top, DemCase& c) { c.output = read_output_table(top, c.file); }
 
 void read_coupling(TableReader& top, DemCase& c) {
   const toml::table* t = top.table("coupling");

@@ -6,6 +6,7 @@
 
 #include "dem/time_step.hpp"
 #include "io/memory_estimate.hpp"
+#include "io/shared_tables.hpp"
 #include "io/toml_reader.hpp"
 
 namespace winnow {
@@ -169,25 +170,17 @@ CfdCase read_cfd_case(const std::string& path) {
   read_boundaries(r, c, path);
   r.finish();
 
-  // Shared with the DEM side: gravity, the end time, the output folder.
-  const toml::table* sim = top.table("simulation");
-  if (!sim) top.fail_here("the [simulation] table is required (it holds end_time)");
-  const toml::node* g = (*sim)["gravity"].node();
-  if (g && g->is_array() && g->as_array()->size() == 3) {
-    const toml::array& a = *g->as_array();
-    c.fluid.gravity = {a[0].value_or(0.0), a[1].value_or(0.0), a[2].value_or(-9.81)};
-  }
-  c.end_time = (*sim)["end_time"].value_or(0.0);
+  // Shared with the DEM side, read as it reads them (io/shared_tables.hpp):
+  // gravity, the end time, the output folder and intervals.
+  const SimulationTable sim = read_simulation_table(top);
+  c.fluid.gravity = sim.gravity;
+  c.end_time = sim.end_time;
   if (const std::string problem = step_count_problem(c.end_time, c.solver.time_step); !problem.empty())
     r.fail("time_step", problem);
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
-  std::string out = "results";
-  if (const toml::table* o = top.table("output")) {
-    out = (*o)["directory"].value_or(std::string("results"));
-    if (c.output_interval == 0.0) c.output_interval = (*o)["interval"].value_or(0.0);
-    c.progress_interval = (*o)["progress_interval"].value_or(2.0);
-  }
-  c.output_directory = std::filesystem::path(out).is_absolute() ? out : (dir / out).string();
+  const OutputSettings out = read_output_table(top, path);
+  if (c.output_interval == 0.0) c.output_interval = out.interval;
+  c.progress_interval = out.progress_interval;
+  c.output_directory = out.directory;
   return c;
 }
 

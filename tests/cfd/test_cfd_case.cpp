@@ -137,3 +137,29 @@ TEST(CfdCase, ReadsTheTimeSchemeAndTheStress) {
   expect_in(m, "[cfd] time_scheme");
   expect_in(m, "\"euler\", \"bdf2\"");
 }
+
+// [simulation] and [output] are read by the CFD side as the DEM side reads
+// them (io/shared_tables.hpp), with the same checks: a gravity that is not
+// three numbers, a wordy end time or a negative output interval are
+// refused naming the key, where the CFD reader used to fall back to its
+// own defaults without a word (issue 18).
+TEST(CfdCaseFile, SharedTablesAreCheckedAsTheDemSideChecksThem) {
+  std::string text = base;
+  text.replace(text.find("end_time = 0.01"), 15, "end_time = 0.01\ngravity = [0.0, -9.81]");
+  std::string e = error_of(text);
+  expect_in(e, "[simulation] gravity");
+  text = base;
+  text.replace(text.find("end_time = 0.01"), 15, "end_time = \"soon\"");
+  e = error_of(text);
+  expect_in(e, "[simulation] end_time");
+  e = error_of(std::string(base) + "[output]\ninterval = -1.0\n");
+  expect_in(e, "[output] interval");
+  // And what they give reaches the solver's settings.
+  text = base;
+  text.replace(text.find("end_time = 0.01"), 15, "end_time = 0.02\ngravity = [0.0, 0.0, -1.62]");
+  const CfdCase c = read_cfd_case(write_case(text + "[output]\ninterval = 0.005\nprogress_interval = 7.0\n"));
+  EXPECT_EQ(c.end_time, 0.02);
+  EXPECT_EQ(c.fluid.gravity.z, -1.62);
+  EXPECT_EQ(c.output_interval, 0.005);
+  EXPECT_EQ(c.progress_interval, 7.0);
+}
