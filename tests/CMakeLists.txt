@@ -43,6 +43,13 @@ add_subdirectory(protocol)
 add_subdirectory(cfd)
 add_subdirectory(openfoam)
 
+# The layers of docs/architecture.md, by the #include lines of src/ (a
+# forbidden include fails it, naming file and line); src/CMakeLists.txt
+# refuses a forbidden link at configure time.
+add_test(NAME Architecture.LayersIncludeOnlyWhatIsBelow
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR}/src)
+set_tests_properties(Architecture.LayersIncludeOnlyWhatIsBelow PROPERTIES TIMEOUT 60)
+
 # scripts/gpu-check's dry run at small sizes: every step but the GPU ones
 # (the back-end comparison is exercised against a perturbed CPU run).
 add_test(NAME GpuCheck.DryRunQuick

@@ -16,9 +16,10 @@ add_library(winnow_cfd STATIC
   settings.cpp
   mesh.cpp
   flow_solver.cpp)
-# winnow_dem carries the portable layer (core/), its include path, OpenMP and
-# the CUDA/Thrust definitions.
-target_link_libraries(winnow_cfd PUBLIC winnow_dem OpenMP::OpenMP_CXX)
+# The fluid solver knows nothing of particles: it links the portable layer
+# only (core/: device arrays, launches, its include path, OpenMP and the
+# CUDA/Thrust definitions). tests/check_layers.py holds its includes to it.
+target_link_libraries(winnow_cfd PUBLIC winnow_core)
 winnow_target_defaults(winnow_cfd)
 if(WINNOW_CUDA)
   set_target_properties(winnow_cfd PROPERTIES CUDA_SEPARABLE_COMPILATION OFF POSITION_INDEPENDENT_CODE ON)
