@@ -196,12 +196,22 @@ void DemServer::open_listener() {
   if (!options_.address_file.empty()) write_file_atomically(options_.address_file, std::string(listener_.text) + "\n", Durability::buffered);
 }
 
-// The client's name as the log shows it: control bytes (a terminal escape
-// sequence, a newline that would forge a log line) become '?'.
+// The client's name as the log shows it: control characters (a terminal
+// escape sequence, a newline that would forge a log line; C0, DEL and the
+// C1 controls U+0080-U+009F, two bytes in UTF-8, which the decoder has
+// checked the name is) become '?'.
 std::string part_name(const winnow_msg_hello& h) {
-  std::string name(h.name, h.name_length);
-  for (char& c : name)
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  std::string name;
+  for (std::uint32_t i = 0; i < h.name_length; ++i) {
+    const unsigned char c = static_cast<unsigned char>(h.name[i]);
+    const bool c1 = c == 0xC2 && i + 1 < h.name_length && static_cast<unsigned char>(h.name[i + 1]) < 0xA0;
+    if (c < 0x20 || c == 0x7f || c1) {
+      name += '?';
+      i += c1 ? 1 : 0;
+    } else {
+      name += char(c);
+    }
+  }
   return fmt::format("client '{}' (part {} of {})", name, h.part, h.parts);
 }
 

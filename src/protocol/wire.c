@@ -327,6 +327,32 @@ static int check_wire_string(uint32_t length, uint32_t max, const char* type, co
   return WINNOW_OK;
 }
 
+/* The offset of the first byte of `s` that is not well-formed UTF-8
+ * (RFC 3629: no overlong forms, no surrogates, nothing above U+10FFFF), or
+ * -1 when all of it is. Names are UTF-8 (docs/protocol.md). */
+static long utf8_error(const uint8_t* s, uint32_t n) {
+  uint32_t i = 0;
+  while (i < n) {
+    const uint8_t c = s[i];
+    uint32_t need, cp, k;
+    if (c < 0x80) { ++i; continue; }
+    if (c >= 0xC2 && c <= 0xDF) { need = 1; cp = c & 0x1Fu; }
+    else if (c >= 0xE0 && c <= 0xEF) { need = 2; cp = c & 0x0Fu; }
+    else if (c >= 0xF0 && c <= 0xF4) { need = 3; cp = c & 0x07u; }
+    else return (long)i;
+    if (n - i <= need) return (long)i;
+    for (k = 1; k <= need; ++k) {
+      if ((s[i + k] & 0xC0u) != 0x80u) return (long)i;
+      cp = (cp << 6) | (s[i + k] & 0x3Fu);
+    }
+    if ((need == 2 && cp < 0x800u) || (need == 3 && cp < 0x10000u) || cp > 0x10FFFFu ||
+        (cp >= 0xD800u && cp <= 0xDFFFu))
+      return (long)i;
+    i += need + 1;
+  }
+  return -1;
+}
+
 int winnow_wire_decode_hello(const uint8_t* payload, uint64_t length, winnow_msg_hello* out, winnow_wire_error* err) {
   uint32_t t, nm, reserved;
   int rc;
@@ -349,6 +375,9 @@ int winnow_wire_decode_hello(const uint8_t* payload, uint64_t length, winnow_msg
   out->parts = get_u32(payload + 8);
   out->token_length = t;
   out->token = (const char*)payload + hello_fixed;
+  if (utf8_error(payload + hello_fixed + t, nm) >= 0)
+    return fail(err, WINNOW_ERR_PROTOCOL, "HELLO name is not UTF-8 (byte %ld of %" PRIu32 ")",
+                utf8_error(payload + hello_fixed + t, nm), nm);
   out->name_length = nm;
   out->name = (const char*)payload + hello_fixed + t;
   return ok(err);
@@ -366,6 +395,9 @@ int winnow_wire_decode_welcome(const uint8_t* payload, uint64_t length, winnow_m
   if (length != (uint64_t)welcome_fixed + nm)
     return fail(err, WINNOW_ERR_PROTOCOL, "WELCOME payload is %" PRIu64 " bytes but 8 + %" PRIu32 " (name) = %" PRIu64,
                 length, nm, (uint64_t)welcome_fixed + nm);
+  if (utf8_error(payload + welcome_fixed, nm) >= 0)
+    return fail(err, WINNOW_ERR_PROTOCOL, "WELCOME name is not UTF-8 (byte %ld of %" PRIu32 ")",
+                utf8_error(payload + welcome_fixed, nm), nm);
   out->capabilities = get_u32(payload + 0);
   out->name_length = nm;
   out->name = (const char*)payload + welcome_fixed;
