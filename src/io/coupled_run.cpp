@@ -149,7 +149,7 @@ const std::vector<std::string> kClientTimingParts = {
 class CoupledRun {
  public:
   CoupledRun(const std::string& case_path, const CoupledRunOptions& o, std::FILE* log);
-  ~CoupledRun() { winnow_close(link_); }
+  ~CoupledRun() = default;
   CoupledRunSummary run();
 
  private:
@@ -168,7 +168,12 @@ class CoupledRun {
   std::FILE* log_;
   std::string dir_;
   std::unique_ptr<ServerProcess> server_;
-  winnow_client* link_ = nullptr;
+  // Closed however the run ends, a constructor that throws after connecting
+  // included (a refused MESH: the client's memory was leaked before).
+  struct CloseLink {
+    void operator()(winnow_client* c) const { winnow_close(c); }
+  };
+  std::unique_ptr<winnow_client, CloseLink> link_;
   std::unique_ptr<cfd::FlowSolver> solver_;
   std::size_t n_ = 0;
   std::vector<double> eps_, beta_;
@@ -242,15 +247,18 @@ void CoupledRun::connect(const std::string& address) {
   o.client_name = "winnow run (built-in CFD)";
   o.timeout_seconds = dem_.link.timeout;
   o.max_cells = std::int64_t(n_);
-  if (winnow_connect(address.c_str(), &o, &link_) != WINNOW_OK)
-    throw std::runtime_error(fmt::format("connecting to the DEM server at {}: {}", address, winnow_last_error(link_)));
+  winnow_client* client = nullptr;
+  const int connected = winnow_connect(address.c_str(), &o, &client);
+  link_.reset(client);  // owned from here, also when the connection failed (it holds the error)
+  if (connected != WINNOW_OK)
+    throw std::runtime_error(fmt::format("connecting to the DEM server at {}: {}", address, winnow_last_error(client)));
   std::vector<double> centres, volumes;
   mesh_arrays(cfd_.grid, centres, volumes);
   // A restart's MESH is at its checkpoint's step and time: the server
   // refuses a clock that differs from its own checkpoint's (docs/protocol.md).
-  if (winnow_send_mesh(link_, start_step_, std::int64_t(n_), centres.data(), volumes.data(), cfd_.solver.time_step,
+  if (winnow_send_mesh(link_.get(), start_step_, std::int64_t(n_), centres.data(), volumes.data(), cfd_.solver.time_step,
                        solver_->time(), eps_.data()) != WINNOW_OK)
-    throw std::runtime_error(fmt::format("sending the mesh to the DEM server: {}", winnow_last_error(link_)));
+    throw std::runtime_error(fmt::format("sending the mesh to the DEM server: {}", winnow_last_error(link_.get())));
   // A restarted solver has its void fractions (and their old levels) already.
   if (start_step_ == 0) solver_->set_void_fraction(eps_);
   std::fprintf(log_, "winnow run: case '%s' | fluid %d x %d x %d cells, dt %.4g s | %zu particles | DEM server %s\n",
@@ -310,12 +318,12 @@ void CoupledRun::exchange(long step) {
   const std::vector<Vec3> gp = solver_->pressure_gradient();
   times_.call = monotonic_seconds();
   times_.prepare = times_.call - t;
-  if (winnow_exchange(link_, step, cfd_.fluid.density, cfd_.fluid.viscosity, cfd_.solver.time_step, doubles(u),
+  if (winnow_exchange(link_.get(), step, cfd_.fluid.density, cfd_.fluid.viscosity, cfd_.solver.time_step, doubles(u),
                       doubles(gu), doubles(gp), eps_.data(), doubles(source_), beta_.data(), doubles(vp_)) != WINNOW_OK)
-    throw std::runtime_error(fmt::format("CFD step {}: {}", step, winnow_last_error(link_)));
-  if (winnow_dem_summary(link_, summary_) != WINNOW_OK)
+    throw std::runtime_error(fmt::format("CFD step {}: {}", step, winnow_last_error(link_.get())));
+  if (winnow_dem_summary(link_.get(), summary_) != WINNOW_OK)
     throw std::runtime_error("the DEM server sent no summary (it must grant DEM_SUMMARY)");
-  winnow_exchange_timings(link_, times_.exchange);
+  winnow_exchange_timings(link_.get(), times_.exchange);
   t = monotonic_seconds();
   solver_->set_void_fraction(eps_);
   solver_->set_particle_momentum(source_, beta_, u);
@@ -428,8 +436,7 @@ CoupledRunSummary CoupledRun::run() {
   }
   // The DEM server writes its checkpoint as it ends, after the same step.
   write_fluid_checkpoint_now(k);
-  const int rc = winnow_close(link_);
-  link_ = nullptr;
+  const int rc = winnow_close(link_.release());
   r.server_status = server_->wait(60.0);
   progress.finish(solver_->time(), k, status());
   r.sim_time = solver_->time();

@@ -224,17 +224,21 @@ TEST(WireRoundTrip, Hello) {
 TEST(WireDecode, NamesMustBeUtf8) {
   const std::string good = "r\xC3\xA9seau \xE6\xB5\x81 \xF0\x9F\x8C\x8A", bad_names[] = {
       "caf\xC3", "\xC0\xAF overlong", "\xED\xA0\x80 surrogate", "\xF4\x90\x80\x80 above U+10FFFF", "x\xFFy"};
-  auto hello_of = [](const std::string& name, winnow_msg_hello& out, winnow_wire_error& err) {
+  // The decoded name, copied out while its payload lives ("" when refused).
+  auto hello_of = [](const std::string& name, std::string& decoded, winnow_wire_error& err) {
     winnow_msg_hello in{0, 0, 1, nullptr, 0, name.data(), static_cast<uint32_t>(name.size())};
     winnow_wire_message m;
     EXPECT_EQ(winnow_wire_encode_hello(&in, &m), WINNOW_OK);
     const Payload p = payload_of(flatten(m));
-    return winnow_wire_decode_hello(p.data(), p.size(), &out, &err);
+    winnow_msg_hello out{};
+    const int rc = winnow_wire_decode_hello(p.data(), p.size(), &out, &err);
+    decoded = rc == WINNOW_OK ? std::string(out.name, out.name_length) : "";
+    return rc;
   };
-  winnow_msg_hello out{};
+  std::string out;
   winnow_wire_error err{};
   EXPECT_EQ(hello_of(good, out, err), WINNOW_OK) << err.text;
-  EXPECT_EQ(std::string(out.name, out.name_length), good);
+  EXPECT_EQ(out, good);
   for (const std::string& bad : bad_names) {
     EXPECT_EQ(hello_of(bad, out, err), WINNOW_ERR_PROTOCOL) << bad;
     EXPECT_TRUE(contains(err.text, "HELLO name is not UTF-8")) << err.text;
