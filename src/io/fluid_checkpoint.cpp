@@ -28,15 +28,11 @@ void write_fluid_checkpoint(const std::string& path, const FluidCheckpoint& c) {
   w.section("c.beta", s.beta);
   w.section("c.source", s.source);
   w.section("c.u_star", s.u_star);
-  std::vector<std::string> tags;  // the writer keeps the tag pointers until write_to
-  tags.reserve(12);
   for (int d = 0; d < 3; ++d) {
-    const std::pair<const char*, const std::vector<double>*> faces[] = {
-        {"u", &s.u[d]}, {"flux", &s.flux[d]}, {"u_old2_", &s.u_old2[d]}, {"flux_old2_", &s.flux_old2[d]}};
-    for (const auto& [stem, v] : faces) {
-      tags.push_back(face_tag(stem, d));
-      w.section(tags.back().c_str(), *v);
-    }
+    w.section(face_tag("u", d), s.u[d]);
+    w.section(face_tag("flux", d), s.flux[d]);
+    w.section(face_tag("u_old2_", d), s.u_old2[d]);
+    w.section(face_tag("flux_old2_", d), s.flux_old2[d]);
   }
   AtomicFile f(path);
   w.write_to(f);

@@ -46,7 +46,7 @@ void SectionWriter::write_to(AtomicFile& f, const std::function<void(std::size_t
   std::vector<unsigned char> staging;
   for (const Pending& p : pending_) {
     char t[kTagBytes] = {};  // NUL-padded; tags are at most 15 characters
-    std::memcpy(t, p.tag, strnlen(p.tag, kTagBytes - 1));
+    std::memcpy(t, p.tag.data(), std::min(p.tag.size(), kTagBytes - 1));
     put(f, t, kTagBytes);
     const std::uint64_t size = p.a.element_size, count = p.a.count;
     put(f, &size, sizeof size);

@@ -44,17 +44,17 @@ class SectionWriter {
   explicit SectionWriter(SectionFileKind kind) : kind_(kind) {}
   // Records a section; its bytes are read by write_to(), so the array must
   // live until then (device arrays are copied to the host a chunk at a time).
-  void section(const char* tag, const StateArray& a) { pending_.push_back({tag, a}); }
+  void section(std::string tag, const StateArray& a) { pending_.push_back({std::move(tag), a}); }
   template <class T>
-  void section(const char* tag, const std::vector<T>& v) {
-    section(tag, StateArray::of(v));
+  void section(std::string tag, const std::vector<T>& v) {
+    section(std::move(tag), StateArray::of(v));
   }
   // A temporary is kept here until write_to().
   template <class T>
-  void section(const char* tag, std::vector<T>&& v) {
+  void section(std::string tag, std::vector<T>&& v) {
     auto kept = std::make_shared<std::vector<T>>(std::move(v));
     kept_.push_back(kept);
-    section(tag, *kept);
+    section(std::move(tag), *kept);
   }
   std::size_t bytes() const;
   // The file, streamed, so that a checkpoint of gigabytes is not held twice
@@ -65,7 +65,7 @@ class SectionWriter {
 
  private:
   struct Pending {
-    const char* tag;
+    std::string tag;
     StateArray a;
   };
   void put(AtomicFile& f, const void* p, std::size_t n);

@@ -89,6 +89,7 @@ class DemServer {
   void check_hello(Part& p, bool first);
   void receive_mesh(std::vector<ReceivedMessage>& messages);
   void handle_fields(std::int64_t step, std::vector<ReceivedMessage>& messages);
+  void advance_with(std::int64_t step, const FluidState& f, double dt);
   void send_results(std::int64_t step);
   void check_results(std::int64_t step) const;
   void fill_summary(int substeps, double seconds);
@@ -118,7 +119,11 @@ class DemServer {
   std::uint32_t expected_parts_ = 1;
   long refused_ = 0;  // connections refused while waiting for the parts
   long start_step_ = 0;  // the DEM step the server started from (0, or a restart's)
-  double fastest_gas_ = 0.0;  // the largest gas speed |u| of the last FIELDS, m/s
+  // The largest gas speed |u| of the FIELDS being served (m/s), for the
+  // advice of a step that fails; fastest_gas_ keeps it past the step.
+  double fastest_gas() const;
+  const std::vector<Vec3>* gas_velocity_ = nullptr;
+  double fastest_gas_ = 0.0;
   std::uint32_t capabilities_ = 0;
   std::uint64_t cells_ = 0;
   std::int64_t last_step_ = 0;
@@ -387,6 +392,13 @@ void DemServer::fill_summary(int substeps, double seconds) {
 // means particles the mesh does not cover: each particle counts in its
 // nearest cell, so a bed partly outside the mesh piles into the boundary
 // cells. The server stops rather than send it.
+double DemServer::fastest_gas() const {
+  if (!gas_velocity_) return fastest_gas_;
+  double fastest = 0.0;
+  for (const Vec3& u : *gas_velocity_) fastest = std::max(fastest, std::hypot(u.x, u.y, u.z));
+  return fastest;
+}
+
 void DemServer::check_results(std::int64_t step) const {
   const CellCouplingResult::Host& r = results_;
   for (std::size_t c = 0; c < r.void_fraction.size(); ++c) {
@@ -401,7 +413,7 @@ void DemServer::check_results(std::int64_t step) const {
     if (!finite)
       throw LinkError(WINNOW_ERR_SERVER, fmt::format("step {}: the coupling results of {} are not finite (void "
                                                      "fraction {}); the DEM state has gone non-finite: {}",
-                                                     step, where, e, instability_advice(case_, motion_, fastest_gas_)));
+                                                     step, where, e, instability_advice(case_, motion_, fastest_gas())));
     throw LinkError(WINNOW_ERR_DATA,
                     fmt::format("step {}: {} holds more solid than its volume (void fraction {:.4g}). Most likely "
                                 "particles lie outside the CFD mesh, and each counts in its nearest cell: the mesh "
@@ -473,10 +485,26 @@ void DemServer::handle_fields(std::int64_t step, std::vector<ReceivedMessage>& m
     std::copy(m.velocity_gradient, m.velocity_gradient + 9 * p.cells, &f.velocity_gradient[p.offset].m[0]);
     std::copy(m.pressure_gradient, m.pressure_gradient + 3 * p.cells, &f.pressure_gradient[p.offset].x);
   }
-  fastest_gas_ = 0.0;  // for the advice of a run that goes unstable (io/instability_advice.hpp)
-  for (const Vec3& u : f.velocity) fastest_gas_ = std::max(fastest_gas_, std::hypot(u.x, u.y, u.z));
   times_.decode += monotonic_seconds() - t;
-  t = monotonic_seconds();
+  // The gas speed an unstable step's advice names is looked up only if the
+  // step fails (fastest_gas()): not a pass over every cell every step.
+  gas_velocity_ = &f.velocity;
+  struct Forget {
+    const std::vector<Vec3>*& fields;
+    ~Forget() { fields = nullptr; }
+  } forget{gas_velocity_};
+  try {
+    advance_with(step, f, dt);
+  } catch (const UnstableStateError&) {
+    fastest_gas_ = fastest_gas();  // run() reports it once these fields are gone
+    throw;
+  }
+}
+
+// The CFD step of handle_fields once its fields are decoded: the fields
+// in, the DEM sub-steps, the results out.
+void DemServer::advance_with(std::int64_t step, const FluidState& f, double dt) {
+  double t = monotonic_seconds();
   // The first field recomputes the forces: DEM and coupling work, reported
   // as such.
   const double work_before = sys_.timings().total() + coupling_->timings().total();
