@@ -3,6 +3,7 @@
 // the grading.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -100,6 +101,107 @@ TEST(CellLocator, GradedMeshDoesNotDegradeTheSearch) {
   EXPECT_GT(bins_wall, 1000.0);  // what the paper's grid would cost here
   EXPECT_LT(tree_wall, 100.0);
   EXPECT_LT(tree_wall, 2.0 * tree_core);
+}
+
+// Each cell's neighbour list holds its kNeighbourCells nearest other cells,
+// sorted by distance, and every cell left out lies at least the list's
+// reach away: what the seeded searches' proofs rest on. Checked against
+// every pair of a perturbed 12^3 mesh.
+TEST(CellLocator, NeighbourListsHoldTheNearestCellsInOrder) {
+  std::mt19937_64 rng(5);
+  const std::vector<Vec3> centres = perturbed_centres(12, rng);
+  const CellLocator locator(centres);
+  const CellLocatorView t = locator.host_view();
+  for (std::size_t c = 0; c < centres.size(); ++c) {
+    const int begin = t.near_start[c], end = t.near_start[c + 1];
+    ASSERT_EQ(end - begin, kNeighbourCells) << c;
+    std::vector<bool> listed(centres.size(), false);
+    double last = 0.0;
+    for (int k = begin; k < end; ++k) {
+      const int other = t.near_cell[k];
+      ASSERT_NE(std::size_t(other), c);
+      const double e2 = norm2(centres[std::size_t(other)] - centres[c]);
+      ASSERT_GE(e2, last) << c;
+      last = e2;
+      listed[std::size_t(other)] = true;
+    }
+    ASSERT_LE(last, t.near_reach2[c]);
+    for (std::size_t o = 0; o < centres.size(); ++o)
+      if (o != c && !listed[o]) {
+        ASSERT_GE(norm2(centres[o] - centres[c]), t.near_reach2[c]) << c << " " << o;
+      }
+  }
+}
+
+// The seeded search (a particle's previous host as the guess) against brute
+// force: 30,000 points of a perturbed 20^3 mesh, each seeded with the host
+// of a point moved from it by up to 0.1, 1 and 4 cells (a sub-step's
+// motion, a particle that crossed into a neighbour, one that jumped). The
+// answer is the nearest centre every time; a guess near the point is
+// decided from its neighbour list (few centres tested), a far one by the tree.
+TEST(CellLocator, SeededSearchFindsTheNearestCentreFromAnyGuess) {
+  std::mt19937_64 rng(9);
+  const std::vector<Vec3> centres = perturbed_centres(20, rng);
+  const CellLocator locator(centres);
+  std::uniform_real_distribution<double> u(0.0, 20.0), unit(-1.0, 1.0);
+  for (double jump : {0.1, 1.0, 4.0}) {
+    double seeded = 0.0, tree = 0.0;
+    const int n = 10000;
+    for (int q = 0; q < n; ++q) {
+      const Vec3 x{u(rng), u(rng), u(rng)};
+      const Vec3 before = x + jump * Vec3{unit(rng), unit(rng), unit(rng)};
+      const int guess = brute_force_nearest(centres, before);
+      const NearestCell found = nearest_cell(locator.host_view(), x, guess, centres[std::size_t(guess)]);
+      const int expected = brute_force_nearest(centres, x);
+      ASSERT_EQ(norm2(x - centres[std::size_t(found.cell)]), norm2(x - centres[std::size_t(expected)]))
+          << "jump " << jump << " point " << q;
+      seeded += found.visited;
+      tree += nearest_cell(locator.tree_only_host_view(), x, guess, centres[std::size_t(guess)]).visited;
+    }
+    std::printf("guess from a point up to %.1f cells away: %.1f centres tested (the tree alone: %.1f)\n", jump,
+                seeded / n, tree / n);
+    // A sub-step's motion is decided from the list: 5.8 centres against the
+    // tree's 30.1 when this was written; asserted at under half. (A jump of
+    // a cell costs 21.6 against 30.5; one of four scans the list in vain.)
+    if (jump <= 0.1) {
+      EXPECT_LT(seeded, 0.5 * tree);
+    }
+  }
+}
+
+// Every centre within r of a point, from its host's neighbour list, against
+// brute force with the same test (exact_distance2 < r²), for radii of 0.3
+// to 2.5 cells (particle_shares' support is about 1.24): when the list
+// reaches far enough the sets agree exactly, and it does for most points
+// at the radii the coupling uses.
+TEST(CellLocator, CellsWithinARadiusFromTheHostMatchBruteForce) {
+  std::mt19937_64 rng(13);
+  const std::vector<Vec3> centres = perturbed_centres(16, rng);
+  const CellLocator locator(centres);
+  const CellLocatorView t = locator.host_view();
+  std::uniform_real_distribution<double> u(0.0, 16.0);
+  for (double r : {0.3, 1.24, 2.5}) {
+    int decided = 0;
+    const int n = 4000;
+    for (int q = 0; q < n; ++q) {
+      const Vec3 x{u(rng), u(rng), u(rng)};
+      const int host = brute_force_nearest(centres, x);
+      std::vector<int> got, want;
+      if (!for_each_cell_within_from(t, x, r * r, host, [&](int c, double) { got.push_back(c); })) {
+        ASSERT_TRUE(got.empty());
+        continue;
+      }
+      ++decided;
+      for (std::size_t c = 0; c < centres.size(); ++c)
+        if (exact_distance2(x, centres[c]) < r * r) want.push_back(int(c));
+      std::sort(got.begin(), got.end());
+      ASSERT_EQ(got, want) << "radius " << r << " point " << q;
+    }
+    std::printf("radius %.2f cells: %d of %d points decided from the host's list\n", r, decided, n);
+    if (r <= 1.24) {
+      EXPECT_GT(decided, 0.8 * n) << r;
+    }
+  }
 }
 
 // Refuses what it cannot search.

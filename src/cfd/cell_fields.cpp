@@ -39,7 +39,7 @@ WINNOW_HD_INLINE double& at(Vec3& v, int d) { return d == 0 ? v.x : (d == 1 ? v.
 
 void cell_velocity(const CellFieldInputs& in, Vec3* out) {
   const Box cb = in.g.cells;
-  parallel_for(cb.size(), [=] WINNOW_HD(std::size_t c) {
+  parallel_for_light(cb.size(), [=] WINNOW_HD(std::size_t c) {
     int ijk[3];
     unpack(cb, c, ijk);
     Vec3 v;
@@ -51,7 +51,7 @@ void cell_velocity(const CellFieldInputs& in, Vec3* out) {
 
 void velocity_gradient(const CellFieldInputs& in, const Vec3* cell_u, Mat3* out) {
   const Box cb = in.g.cells;
-  parallel_for(cb.size(), [=] WINNOW_HD(std::size_t c) {
+  parallel_for_light(cb.size(), [=] WINNOW_HD(std::size_t c) {
     int ijk[3];
     unpack(cb, c, ijk);
     Mat3 m;
@@ -97,7 +97,7 @@ void velocity_gradient(const CellFieldInputs& in, const Vec3* cell_u, Mat3* out)
 
 void pressure_gradient(const CellFieldInputs& in, Vec3* out) {
   const Box cb = in.g.cells;
-  parallel_for(cb.size(), [=] WINNOW_HD(std::size_t c) {
+  parallel_for_light(cb.size(), [=] WINNOW_HD(std::size_t c) {
     int ijk[3];
     unpack(cb, c, ijk);
     Vec3 gp;
@@ -122,7 +122,7 @@ StepDiagnostics diagnose(const CellFieldInputs& in, ChunkSums& sums) {
   const std::size_t m0 = std::size_t(cb.m[0]);
   sums.prepare(ch.chunks);
   double* slot = sums.slots();
-  parallel_for_items(ch.chunks, [=] WINNOW_HD(std::size_t k) {
+  parallel_for_items(ch.chunks, ch.lines_per_chunk * m0, [=] WINNOW_HD(std::size_t k) {
     double worst = 0.0, scale = 0.0, courant = 0.0, bad = 0.0;
     for (std::size_t c = ch.first(k) * m0; c < ch.last(k) * m0; ++c) {
       int ijk[3];

@@ -16,7 +16,7 @@ namespace winnow::cfd {
 
 void compute_face_fields(const FaceFieldInputs& in, int d, const FaceFieldOutputs& out) {
   const Box fb = in.g.faces[d];
-  parallel_for(fb.size(), [=] WINNOW_HD(std::size_t q) {
+  parallel_for_light(fb.size(), [=] WINNOW_HD(std::size_t q) {
     int ijk[3];
     unpack(fb, q, ijk);
     const AxisView& a = in.g.ax[d];

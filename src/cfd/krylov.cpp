@@ -16,7 +16,7 @@ namespace {
 
 // r = b - A x.
 void residual(const StencilView a, const double* b, const double* x, double* r) {
-  parallel_for_items(a.box.lines(), [=] WINNOW_HD(std::size_t line) {
+  parallel_for_items(a.box.lines(), std::size_t(a.box.m[0]), [=] WINNOW_HD(std::size_t line) {
     const LineNeighbours n = line_neighbours(a.box, line);
     for (int i = 0; i < a.box.m[0]; ++i) r[n.base + i] = b[n.base + i] - row_times(a, x, n, i);
   });
@@ -27,7 +27,7 @@ double apply_dot(const StencilView a, const double* p, double* q, const double* 
   const Chunking ch(a.box);
   sums.prepare(ch.chunks);
   double* slot = sums.slots();
-  parallel_for_items(ch.chunks, [=] WINNOW_HD(std::size_t c) {
+  parallel_for_items(ch.chunks, ch.lines_per_chunk * std::size_t(a.box.m[0]), [=] WINNOW_HD(std::size_t c) {
     double s = 0.0;
     for (std::size_t line = ch.first(c); line < ch.last(c); ++line) {
       const LineNeighbours n = line_neighbours(a.box, line);
@@ -51,7 +51,7 @@ double update_cg(const Box& box, double alpha, const double* p, const double* q,
   const std::size_t m0 = std::size_t(box.m[0]);
   sums.prepare(ch.chunks);
   double* slot = sums.slots();
-  parallel_for_items(ch.chunks, [=] WINNOW_HD(std::size_t c) {
+  parallel_for_items(ch.chunks, ch.lines_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
     double s = 0.0;
     for (std::size_t i = ch.first(c) * m0; i < ch.last(c) * m0; ++i) {
       x[i] += alpha * p[i];
@@ -67,24 +67,24 @@ double update_cg(const Box& box, double alpha, const double* p, const double* q,
 
 // y = x + beta y (CG direction update).
 void xpby(std::size_t n, const double* x, double beta, double* y) {
-  parallel_for(n, [=] WINNOW_HD(std::size_t i) { y[i] = x[i] + beta * y[i]; });
+  parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { y[i] = x[i] + beta * y[i]; });
 }
 
 void add_constant(std::size_t n, double c, double* x) {
-  parallel_for(n, [=] WINNOW_HD(std::size_t i) { x[i] += c; });
+  parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { x[i] += c; });
 }
 
 void fill(std::size_t n, double v, double* x) {
-  parallel_for(n, [=] WINNOW_HD(std::size_t i) { x[i] = v; });
+  parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { x[i] = v; });
 }
 
 void copy(std::size_t n, const double* x, double* y) {
-  parallel_for(n, [=] WINNOW_HD(std::size_t i) { y[i] = x[i]; });
+  parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { y[i] = x[i]; });
 }
 
 // y = diag^-1 x.
 void jacobi(std::size_t n, const double* diag, const double* x, double* y) {
-  parallel_for(n, [=] WINNOW_HD(std::size_t i) { y[i] = x[i] / diag[i]; });
+  parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { y[i] = x[i] / diag[i]; });
 }
 
 }  // namespace
@@ -94,7 +94,7 @@ double dot(const Box& box, const double* a, const double* b, ChunkSums& sums) {
   const std::size_t m0 = std::size_t(box.m[0]);
   sums.prepare(ch.chunks);
   double* slot = sums.slots();
-  parallel_for_items(ch.chunks, [=] WINNOW_HD(std::size_t c) {
+  parallel_for_items(ch.chunks, ch.lines_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
     double s = 0.0;
     for (std::size_t i = ch.first(c) * m0; i < ch.last(c) * m0; ++i) s += a[i] * b[i];
     slot[c * ChunkSums::kMaxSums] = s;
@@ -109,7 +109,7 @@ double mean(const Box& box, const double* a, ChunkSums& sums) {
   const std::size_t m0 = std::size_t(box.m[0]);
   sums.prepare(ch.chunks);
   double* slot = sums.slots();
-  parallel_for_items(ch.chunks, [=] WINNOW_HD(std::size_t c) {
+  parallel_for_items(ch.chunks, ch.lines_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
     double s = 0.0;
     for (std::size_t i = ch.first(c) * m0; i < ch.last(c) * m0; ++i) s += a[i];
     slot[c * ChunkSums::kMaxSums] = s;
@@ -123,12 +123,12 @@ void JacobiPreconditioner::setup(const Stencil& a) {
   inverse_.resize(a.size());
   const double* d = a.view().diag;
   double* inv = inverse_.data();
-  parallel_for(a.size(), [=] WINNOW_HD(std::size_t i) { inv[i] = 1.0 / d[i]; });
+  parallel_for_light(a.size(), [=] WINNOW_HD(std::size_t i) { inv[i] = 1.0 / d[i]; });
 }
 
 void JacobiPreconditioner::apply(const double* r, double* z) {
   const double* inv = inverse_.data();
-  parallel_for(inverse_.size(), [=] WINNOW_HD(std::size_t i) { z[i] = inv[i] * r[i]; });
+  parallel_for_light(inverse_.size(), [=] WINNOW_HD(std::size_t i) { z[i] = inv[i] * r[i]; });
 }
 
 SolveResult solve_cg(const Stencil& a, double* x, Preconditioner& m, double tolerance, int max_iterations,
@@ -211,17 +211,17 @@ SolveResult solve_bicgstab(const Stencil& a, double* x, double tolerance, int ma
     if (rho1 == 0.0 || !std::isfinite(rho1)) break;
     const double beta = (rho1 / rho) * (alpha / omega);
     const double om = omega;
-    parallel_for(n, [=] WINNOW_HD(std::size_t i) { p[i] = r[i] + beta * (p[i] - om * v[i]); });
+    parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { p[i] = r[i] + beta * (p[i] - om * v[i]); });
     jacobi(n, av.diag, p, y);
     const double r0v = apply_dot(av, y, v, r0, ws.sums);
     if (r0v == 0.0 || !std::isfinite(r0v)) break;
     alpha = rho1 / r0v;
     const double al = alpha;
-    parallel_for(n, [=] WINNOW_HD(std::size_t i) { s[i] = r[i] - al * v[i]; });
+    parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { s[i] = r[i] - al * v[i]; });
     out.iterations = it;
     const double snorm = std::sqrt(dot(box, s, s, ws.sums)) / bnorm;
     if (snorm <= tolerance) {
-      parallel_for(n, [=] WINNOW_HD(std::size_t i) { x[i] += al * y[i]; });
+      parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { x[i] += al * y[i]; });
       out.residual = snorm;
       out.converged = true;
       break;
@@ -232,7 +232,7 @@ SolveResult solve_bicgstab(const Stencil& a, double* x, double tolerance, int ma
     if (tt == 0.0 || !std::isfinite(tt)) break;
     omega = ts / tt;
     const double w = omega;
-    parallel_for(n, [=] WINNOW_HD(std::size_t i) {
+    parallel_for_light(n, [=] WINNOW_HD(std::size_t i) {
       x[i] += al * y[i] + w * zz[i];
       r[i] = s[i] - w * t[i];
     });

@@ -262,7 +262,7 @@ WINNOW_HD_INLINE Node shifted(Node n, double x0) {
 void same_axis_faces_sliding(const Kernel& k) {
   Box lines = k.in.g.cells;
   lines.m[k.in.d] = 1;
-  parallel_for_items(lines.size(), [=] WINNOW_HD(std::size_t line) {
+  parallel_for_items(lines.size(), std::size_t(k.in.g.cells.m[k.in.d]), [=] WINNOW_HD(std::size_t line) {
     const MomentumInputs& in = k.in;
     const int d = in.d;
     int ijk[3];
@@ -294,7 +294,7 @@ void same_axis_faces_sliding(const Kernel& k) {
 void cross_axis_faces_sliding(const Kernel& k, int e, const Box& vb) {
   Box lines = vb;  // the line starts: vb with one entry along e
   lines.m[e] = 1;
-  parallel_for_items(lines.size(), [=] WINNOW_HD(std::size_t line) {
+  parallel_for_items(lines.size(), std::size_t(vb.m[e]), [=] WINNOW_HD(std::size_t line) {
     const MomentumInputs& in = k.in;
     const int d = in.d, t = 3 - d - e;
     int ijk[3];
@@ -326,7 +326,7 @@ void cross_axis_faces_sliding(const Kernel& k, int e, const Box& vb) {
 // and z this beats sliding along the line, whose every step is a cache miss.
 void same_axis_faces_each(const Kernel& k) {
   const Box cb = k.in.g.cells;
-  parallel_for(cb.size(), [=] WINNOW_HD(std::size_t q) {
+  parallel_for_light(cb.size(), [=] WINNOW_HD(std::size_t q) {
     const MomentumInputs& in = k.in;
     const int d = in.d;
     int ijk[3];
@@ -347,7 +347,7 @@ void same_axis_faces_each(const Kernel& k) {
 }
 
 void cross_axis_faces_each(const Kernel& k, int e, const Box& vb) {
-  parallel_for(vb.size(), [=] WINNOW_HD(std::size_t q) {
+  parallel_for_light(vb.size(), [=] WINNOW_HD(std::size_t q) {
     const MomentumInputs& in = k.in;
     const int d = in.d, t = 3 - d - e;
     int ijk[3];
@@ -382,7 +382,7 @@ void rows(const MomentumInputs& in, const CvView cv, double* diag, double* rhs, 
   double* o3 = offp[3];
   double* o4 = offp[4];
   double* o5 = offp[5];
-  parallel_for(fb.size(), [=] WINNOW_HD(std::size_t q) {
+  parallel_for_light(fb.size(), [=] WINNOW_HD(std::size_t q) {
     const int d = in.d;
     int ijk[3];
     unpack(fb, q, ijk);
@@ -481,7 +481,7 @@ void assemble_momentum(const MomentumInputs& in, MomentumScratch& scratch, Stenc
 void explicit_velocity(const GridView& g, const BoundaryView& bc, int d, double w, const double* u,
                        const double* u_old2, double* out) {
   const Box fb = g.faces[d];
-  parallel_for(fb.size(), [=] WINNOW_HD(std::size_t q) {
+  parallel_for_light(fb.size(), [=] WINNOW_HD(std::size_t q) {
     int ijk[3];
     unpack(fb, q, ijk);
     const bool fixed = fixed_face_boundary(g, bc, d, ijk[d]) >= 0;
@@ -490,7 +490,7 @@ void explicit_velocity(const GridView& g, const BoundaryView& bc, int d, double 
 }
 
 void extrapolate(std::size_t n, double w, const double* a, const double* a_old, double* out) {
-  parallel_for(n, [=] WINNOW_HD(std::size_t i) { out[i] = a[i] + w * (a[i] - a_old[i]); });
+  parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { out[i] = a[i] + w * (a[i] - a_old[i]); });
 }
 
 }  // namespace winnow::cfd

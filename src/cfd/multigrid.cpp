@@ -38,7 +38,7 @@ bool can_red_black(const Box& b) {
 // over-correction). Axes of one cell carry no couplings, so the factor is the
 // same for every direction.
 void galerkin(const StencilView fa, const Box cb, double* diag, double* offx, double* offy, double* offz) {
-  parallel_for(cb.size(), [=] WINNOW_HD(std::size_t cc) {
+  parallel_for_light(cb.size(), [=] WINNOW_HD(std::size_t cc) {
     int C[3];
     unpack(cb, cc, C);
     double dg = 0.0, o[3] = {0.0, 0.0, 0.0};
@@ -68,7 +68,7 @@ void galerkin(const StencilView fa, const Box cb, double* diag, double* offx, do
 
 // One colour of red-black Gauss-Seidel: cells with (i + j + k) % 2 == colour.
 void gauss_seidel_colour(const StencilView a, const double* b, double* x, int colour) {
-  parallel_for_items(a.box.lines(), [=] WINNOW_HD(std::size_t line) {
+  parallel_for_items(a.box.lines(), std::size_t(a.box.m[0]), [=] WINNOW_HD(std::size_t line) {
     const LineNeighbours n = line_neighbours(a.box, line);
     const int j = int(line % std::size_t(a.box.m[1])), k = int(line / std::size_t(a.box.m[1]));
     for (int i = (colour + j + k) & 1; i < a.box.m[0]; i += 2) {
@@ -79,7 +79,7 @@ void gauss_seidel_colour(const StencilView a, const double* b, double* x, int co
 }
 
 void residual(const StencilView a, const double* b, const double* x, double* r) {
-  parallel_for_items(a.box.lines(), [=] WINNOW_HD(std::size_t line) {
+  parallel_for_items(a.box.lines(), std::size_t(a.box.m[0]), [=] WINNOW_HD(std::size_t line) {
     const LineNeighbours n = line_neighbours(a.box, line);
     for (int i = 0; i < a.box.m[0]; ++i) r[n.base + i] = b[n.base + i] - row_times(a, x, n, i);
   });
@@ -88,7 +88,7 @@ void residual(const StencilView a, const double* b, const double* x, double* r) 
 void damped_jacobi(const StencilView a, const double* b, double* x, double* r) {
   residual(a, b, x, r);
   const double* d = a.diag;
-  parallel_for(a.box.size(), [=] WINNOW_HD(std::size_t c) {
+  parallel_for_light(a.box.size(), [=] WINNOW_HD(std::size_t c) {
     if (d[c] != 0.0) x[c] += kJacobiWeight * r[c] / d[c];
   });
 }
@@ -96,7 +96,7 @@ void damped_jacobi(const StencilView a, const double* b, double* x, double* r) {
 // Symmetric lexicographic Gauss-Seidel from x = 0, all in one thread: the
 // coarsest level is a handful of cells.
 void coarsest_solve(const StencilView a, const double* b, double* x) {
-  parallel_for(1, [=] WINNOW_HD(std::size_t) {
+  parallel_for_light(1, [=] WINNOW_HD(std::size_t) {
     const std::size_t n = a.box.size();
     for (std::size_t c = 0; c < n; ++c) x[c] = 0.0;
     for (int sweep = 0; sweep < 2 * kCoarsestSweeps; ++sweep) {
@@ -114,7 +114,7 @@ void coarsest_solve(const StencilView a, const double* b, double* x) {
 
 // b_c = sum of the children's r; one coarse x-line per index.
 void restrict_sum(const Box fb, const Box cb, const double* r, double* b) {
-  parallel_for_items(cb.lines(), [=] WINNOW_HD(std::size_t line) {
+  parallel_for_items(cb.lines(), cb.lines() ? std::size_t(fb.size() / cb.lines()) : 0, [=] WINNOW_HD(std::size_t line) {
     const int J = int(line % std::size_t(cb.m[1])), K = int(line / std::size_t(cb.m[1]));
     double* out = b + line * std::size_t(cb.m[0]);
     for (int I = 0; I < cb.m[0]; ++I) out[I] = 0.0;
@@ -130,7 +130,7 @@ void restrict_sum(const Box fb, const Box cb, const double* r, double* b) {
 
 // x_f += x_c of the parent; one fine x-line per index.
 void prolong_add(const Box fb, const Box cb, const double* xc, double* x) {
-  parallel_for_items(fb.lines(), [=] WINNOW_HD(std::size_t line) {
+  parallel_for_items(fb.lines(), std::size_t(fb.m[0]), [=] WINNOW_HD(std::size_t line) {
     const int j = int(line % std::size_t(fb.m[1])), k = int(line / std::size_t(fb.m[1]));
     const double* in = xc + cb.index(0, j / 2, k / 2);
     double* out = x + line * std::size_t(fb.m[0]);
@@ -139,7 +139,7 @@ void prolong_add(const Box fb, const Box cb, const double* xc, double* x) {
 }
 
 void zero(std::size_t n, double* x) {
-  parallel_for(n, [=] WINNOW_HD(std::size_t i) { x[i] = 0.0; });
+  parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { x[i] = 0.0; });
 }
 
 // Red then black (or damped Jacobi) kSweeps times, and the mirror image

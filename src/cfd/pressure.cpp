@@ -28,7 +28,7 @@ void assemble_pressure(const PressureInputs& in, Stencil& a) {
   double* diag = a.diag();
   double* rhs = a.rhs();
   double* off[6] = {nullptr, a.off(1), nullptr, a.off(3), nullptr, a.off(5)};
-  parallel_for(cb.size(), [=] WINNOW_HD(std::size_t c) {
+  parallel_for_light(cb.size(), [=] WINNOW_HD(std::size_t c) {
     int ijk[3];
     unpack(cb, c, ijk);
     double ap = 0.0;
@@ -64,7 +64,7 @@ void correct_velocity(const PressureInputs& in, int d, const double* dp, double*
   const BoundaryView bc = in.bc;
   const double* eps_f = in.eps_f[d];
   const double* corr = in.corr[d];
-  parallel_for(fb.size(), [=] WINNOW_HD(std::size_t q) {
+  parallel_for_light(fb.size(), [=] WINNOW_HD(std::size_t q) {
     int ijk[3];
     unpack(fb, q, ijk);
     const AxisView& a = g.ax[d];
@@ -84,7 +84,7 @@ void correct_velocity(const PressureInputs& in, int d, const double* dp, double*
 }
 
 void add_correction(std::size_t n, const double* dp, double* p) {
-  parallel_for(n, [=] WINNOW_HD(std::size_t i) { p[i] += dp[i]; });
+  parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { p[i] += dp[i]; });
 }
 
 }  // namespace winnow::cfd

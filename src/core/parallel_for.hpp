@@ -6,6 +6,14 @@
 // lines: hundreds to thousands of items of hundreds of cells each), which
 // 1024-index chunks would put all on one thread: on the CPU they go out in
 // equal static blocks; on the GPU it is parallel_for unchanged.
+// parallel_for_light is parallel_for for light indices (a cell or a face of
+// the fluid grid: a few ns each), and parallel_for_items takes the number of
+// cells an item holds: on the CPU a loop of less than kLightParallelMin
+// cells of work runs on the calling thread, because waking the team and
+// joining it costs more than the split saves (about 20 µs a loop on the
+// 2-core development machine: the bubbling bed's 2,560-cell CFD step took
+// 17.8 ms on two threads and 7.0 ms on one, docs/performance.md
+// 2026-12-22). The GPU launches them all.
 // Each index writes only its own outputs, so results do not depend on the
 // number of threads or on which thread ran which chunk.
 // A CUDA build compiles kernel files with nvcc. Were this header pulled into a
@@ -27,6 +35,9 @@
 #endif
 
 namespace winnow {
+
+// Light loops of fewer cells than this run serially on the CPU (above).
+constexpr std::size_t kLightParallelMin = 8192;
 
 #if defined(__CUDACC__)
 template <class F>
@@ -55,7 +66,13 @@ void parallel_for(std::size_t n, F f, const char* file = __builtin_FILE(), int l
 }
 
 template <class F>
-void parallel_for_items(std::size_t n, F f, const char* file = __builtin_FILE(), int line = __builtin_LINE()) {
+void parallel_for_light(std::size_t n, F f, const char* file = __builtin_FILE(), int line = __builtin_LINE()) {
+  parallel_for(n, f, file, line);
+}
+
+template <class F>
+void parallel_for_items(std::size_t n, std::size_t /*cells_per_item*/, F f, const char* file = __builtin_FILE(),
+                        int line = __builtin_LINE()) {
   parallel_for(n, f, file, line);
 }
 #else
@@ -71,9 +88,20 @@ void parallel_for(std::size_t n, F f) {
 }
 
 template <class F>
-void parallel_for_items(std::size_t n, F f) {
+void parallel_for_light(std::size_t n, F f) {
   const std::int64_t count = static_cast<std::int64_t>(n);
-#pragma omp parallel
+#pragma omp parallel if (n >= kLightParallelMin)
+  {
+    DeviceAccess open;
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
+  }
+}
+
+template <class F>
+void parallel_for_items(std::size_t n, std::size_t cells_per_item, F f) {
+  const std::int64_t count = static_cast<std::int64_t>(n);
+#pragma omp parallel if (n * cells_per_item >= kLightParallelMin)
   {
     DeviceAccess open;
 #pragma omp for schedule(static)

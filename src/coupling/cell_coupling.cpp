@@ -191,8 +191,8 @@ void CellCoupling::accumulate_sampling_sphere(const ParticleFluidForces& forces)
 // centre) < h²: visit(cell, d2), image by image (the periodic shifts that
 // can bring it within h of a centre), each in the tree's order.
 template <class Visit>
-WINNOW_HD_INLINE void for_each_share_pair(const CellLocatorView& tree, Vec3 x, double h2, const ShareImages& im,
-                                          Visit&& visit) {
+WINNOW_HD_INLINE void for_each_share_pair(const CellLocatorView& tree, Vec3 x, int host, double h2,
+                                          const ShareImages& im, Visit&& visit) {
   const double h = sqrt(h2);
   // On a periodic axis, the shifts that bring x into the centres' range
   // widened by h (plus one each way against rounding; the exact test decides).
@@ -215,7 +215,10 @@ WINNOW_HD_INLINE void for_each_share_pair(const CellLocatorView& tree, Vec3 x, d
         const double gy = y.y < im.lo.y ? im.lo.y - y.y : (y.y > im.hi.y ? y.y - im.hi.y : 0.0);
         const double gz = y.z < im.lo.z ? im.lo.z - y.z : (y.z > im.hi.z ? y.z - im.hi.z : 0.0);
         if (gx * gx + gy * gy + gz * gz > h2 * (1.0 + kReachMargin)) continue;  // no centre within h
-        for_each_cell_within(tree, y, h2, visit);
+        // The particle itself (no shift) from its host's neighbour list
+        // when that reaches far enough; images, and the rest, from the tree.
+        const bool unshifted = kx == 0 && ky == 0 && kz == 0;
+        if (!(unshifted && for_each_cell_within_from(tree, y, h2, host, visit))) for_each_cell_within(tree, y, h2, visit);
       }
 }
 
@@ -257,7 +260,7 @@ void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed) 
     const double h2 = h * h;
     double z = 0.0;
     int pairs = 0;
-    for_each_share_pair(tree, x, h2, im, [&](int, double d2) {
+    for_each_share_pair(tree, x, host, h2, im, [&](int, double d2) {
       z += share_kernel(d2, h2);
       ++pairs;
     });
@@ -315,7 +318,7 @@ void CellCoupling::list_share_pairs(const PeriodicBox& box) {
     if (!(z > 0.0)) {
       emit(host_of[k], 1.0);
     } else {
-      for_each_share_pair(tree, view.pos[k], h2, im,
+      for_each_share_pair(tree, view.pos[k], host_of[k], h2, im,
                           [&](int cell, double d2) { emit(cell, share_kernel(d2, h2) / z); });
     }
     if (q != end) raise_flag(disagree);

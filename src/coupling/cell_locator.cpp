@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
+#include <utility>
 
 namespace winnow {
 
@@ -65,6 +67,65 @@ CellLocator::CellLocator(const std::vector<Vec3>& centres) {
       clear2_host_[c] = 0.25 * other.distance2 * (1.0 - 1e-9);
     }
   clear2_.assign(clear2_host_);
+  build_neighbour_lists(centres);
+}
+
+// Each cell's kNeighbourCells nearest others, by the same squared distance
+// the queries compute (norm2(x_p - x_c)), gathered from the tree within a
+// radius that grows until it holds one more than the list (whose distance
+// is the list's reach). Every list has the same length, so the cells are
+// independent: they are filled in parallel, each into its own slice.
+void CellLocator::build_neighbour_lists(const std::vector<Vec3>& centres) {
+  const std::size_t n = centres.size();
+  const std::size_t want = std::min<std::size_t>(std::size_t(kNeighbourCells), n - 1);
+  const CellLocatorView tree = tree_only_host_view();
+  near_start_host_.resize(n + 1);
+  for (std::size_t c = 0; c <= n; ++c) near_start_host_[c] = int(c * want);
+  near_cell_host_.assign(n * want, 0);
+  near_reach2_host_.assign(n, INFINITY);
+  const std::int64_t count = std::int64_t(n);
+#pragma omp parallel
+  {
+    std::vector<std::pair<double, int>> found;
+#pragma omp for schedule(dynamic, 256)
+    for (std::int64_t ci = 0; ci < count; ++ci) {
+      const std::size_t c = std::size_t(ci);
+      const Vec3 xc = centres[c];
+      // 2.1 times the nearest distance (clear2 is a quarter of its square)
+      // holds a cubic cell's 26 neighbours and the next; otherwise it grows.
+      double r2 = 4.41 * 4.0 * clear2_host_[c];
+      if (!(r2 > 0.0)) r2 = 1e-300;
+      for (;;) {
+        found.clear();
+        for_each_cell_within(tree, xc, r2, [&](int other, double) {
+          if (std::size_t(other) != c) found.push_back({norm2(centres[std::size_t(other)] - xc), other});
+        });
+        std::sort(found.begin(), found.end());
+        // Decided when the one after the list lies well inside the radius (a
+        // centre outside it, by the tree's rounding, is then farther still),
+        // or when every other cell was found.
+        if (found.size() == n - 1 || (found.size() > want && found[want].first < r2 * (1.0 - 1e-9))) break;
+        r2 *= 2.0;
+      }
+      for (std::size_t k = 0; k < want; ++k) near_cell_host_[c * want + k] = found[k].second;
+      if (found.size() > want) near_reach2_host_[c] = found[want].first;
+    }
+  }
+  near_start_.assign(near_start_host_);
+  near_cell_.assign(near_cell_host_);
+  near_reach2_.assign(near_reach2_host_);
+  centre_.assign(centres);
+  std::vector<int>().swap(near_start_host_);
+  std::vector<int>().swap(near_cell_host_);
+  std::vector<double>().swap(near_reach2_host_);
+}
+
+void CellLocator::download_neighbour_lists() const {
+  if (!near_start_host_.empty() || near_start_.size() == 0) return;
+  near_start_.copy_to_host(near_start_host_);
+  near_cell_.copy_to_host(near_cell_host_);
+  near_reach2_.copy_to_host(near_reach2_host_);
+  centre_.copy_to_host(centre_host_);
 }
 
 }  // namespace winnow

@@ -33,7 +33,24 @@ struct CellLocatorView {
   // to x_c than to any other centre (it lies inside the ball inscribed in
   // c's Voronoi cell), so c is its host without a search. nullptr: unused.
   const double* clear2 = nullptr;
+  // Per cell (original index): the kNeighbourCells other cells nearest to
+  // its centre, near_cell[near_start[c] .. near_start[c + 1]), sorted by
+  // their squared distance norm2(x_p - x_c) from it; every centre not in the
+  // list is at least near_reach2[c] from it. `centre`: the centres by
+  // original index. nullptr: no lists (the tree alone decides).
+  const int* near_start = nullptr;
+  const int* near_cell = nullptr;
+  const double* near_reach2 = nullptr;
+  const Vec3* centre = nullptr;
 };
+
+// The neighbour lists' length: the 26 cells around a cell of a Cartesian
+// mesh, enough to decide a particle that stays near its host (below).
+constexpr int kNeighbourCells = 26;
+
+// Relative margin on the triangle-inequality bounds below, far above the
+// rounding of the few operations they are computed with.
+constexpr double kBoundMargin = 1e-12;
 
 struct NearestCell {
   int cell = -1;
@@ -42,6 +59,60 @@ struct NearestCell {
 };
 
 WINNOW_HD_INLINE double axis_value(Vec3 v, int a) { return a == 0 ? v.x : (a == 1 ? v.y : v.z); }
+
+// Improves `best` (the guess g, at its distance) from g's neighbour list
+// and returns true when that decides the nearest centre to q. Any centre p
+// strictly nearer to q than the best so far (distance b) has
+// |x_p - x_g| <= |x_p - q| + |q - x_g| < b + d, d = |q - x_g| (triangle
+// inequality): so the sorted list is scanned until a neighbour lies beyond
+// d + b, and decides if d + b stays within the list's reach. A particle
+// that has moved into a neighbouring cell since its last search is found
+// so, a few neighbours in; one that has jumped farther goes to the tree
+// (false). Ties aside (equidistant centres), the answer is the tree's.
+WINNOW_HD_INLINE bool nearest_among_neighbours(const CellLocatorView& t, Vec3 q, int guess, Vec3 guess_centre,
+                                               NearestCell& best) {
+  if (!t.near_start) return false;
+  const double d = sqrt(best.distance2);
+  double reach = (d + d) * (1.0 + kBoundMargin);
+  for (int k = t.near_start[guess]; k < t.near_start[guess + 1]; ++k) {
+    const int c = t.near_cell[k];
+    const Vec3 p = t.centre[c];
+    if (norm2(p - guess_centre) > reach * reach) return true;  // it and all after it are too far
+    const double d2 = norm2(q - p);
+    ++best.visited;
+    if (d2 < best.distance2 || (d2 == best.distance2 && c < best.cell)) {
+      best.distance2 = d2;
+      best.cell = c;
+      reach = (d + sqrt(d2)) * (1.0 + kBoundMargin);
+    }
+  }
+  return reach * reach <= t.near_reach2[guess];
+}
+
+// Calls visit(cell, d2) for every centre p with d2 = exact_distance2(q, p)
+// < r2 (the test of for_each_cell_within), from the neighbour list of
+// `host` (a cell near q, usually q's nearest): every such p lies within
+// r + |q - x_host| of x_host (triangle inequality). Returns false, having
+// visited nothing, when the list does not reach that far (then the tree
+// must search). The visiting order is the host, then its list's.
+template <class Visit>
+WINNOW_HD_INLINE bool for_each_cell_within_from(const CellLocatorView& t, Vec3 q, double r2, int host, Visit&& visit) {
+  if (!t.near_start || host < 0) return false;
+  const Vec3 xh = t.centre[host];
+  const double reach = (sqrt(r2) + sqrt(norm2(q - xh))) * (1.0 + kBoundMargin);
+  const double reach2 = reach * reach;
+  if (!(reach2 <= t.near_reach2[host])) return false;
+  const double dh = exact_distance2(q, xh);
+  if (dh < r2) visit(host, dh);
+  for (int k = t.near_start[host]; k < t.near_start[host + 1]; ++k) {
+    const int c = t.near_cell[k];
+    const Vec3 p = t.centre[c];
+    if (norm2(p - xh) > reach2) break;  // it and all after it are too far
+    const double d2 = exact_distance2(q, p);
+    if (d2 < r2) visit(c, d2);
+  }
+  return true;
+}
 
 // Nearest centre to q: depth-first, nearer side first, a far side skipped
 // when the splitting plane is farther than the best centre found so far.
@@ -69,6 +140,7 @@ WINNOW_HD_INLINE NearestCell nearest_cell(const CellLocatorView& t, Vec3 q, int 
     best.distance2 = norm2(q - guess_centre);
     best.visited = 1;
     if (t.clear2 && best.distance2 < t.clear2[guess]) return best;
+    if (nearest_among_neighbours(t, q, guess, guess_centre, best)) return best;
   }
   Range r{0, t.count, 0.0};
   for (;;) {
@@ -144,11 +216,23 @@ class CellLocator {
   // no cells or a non-finite centre).
   explicit CellLocator(const std::vector<Vec3>& centres);
   CellLocatorView view() const {
-    return {points_.data(), cell_.data(), axis_.data(), int(cell_.size()), clear2_.data()};
+    return {points_.data(),     cell_.data(),      axis_.data(),        int(cell_.size()),
+            clear2_.data(),     near_start_.data(), near_cell_.data(), near_reach2_.data(),
+            centre_.data()};
   }
-  // The same tree in host memory, for host-side queries (tests, tools).
+  // The same tree in host memory, for host-side queries (tests, tools);
+  // the first call copies the neighbour lists back from the device (they
+  // are not kept twice: 140 MB for a mesh of a million cells).
   CellLocatorView host_view() const {
-    return {points_host_.data(), cell_host_.data(), axis_host_.data(), int(cell_host_.size()), clear2_host_.data()};
+    download_neighbour_lists();
+    return {points_host_.data(),     cell_host_.data(),       axis_host_.data(),
+            int(cell_host_.size()),  clear2_host_.data(),     near_start_host_.data(),
+            near_cell_host_.data(),  near_reach2_host_.data(), centre_host_.data()};
+  }
+  // The tree alone (no shortcut, no neighbour lists): what the shortcuts
+  // are tested against.
+  CellLocatorView tree_only_host_view() const {
+    return {points_host_.data(), cell_host_.data(), axis_host_.data(), int(cell_host_.size())};
   }
   std::size_t cell_count() const { return cell_.size(); }
 
@@ -157,7 +241,15 @@ class CellLocator {
   DeviceArray<int> cell_;
   DeviceArray<unsigned char> axis_;
   DeviceArray<double> clear2_;
+  DeviceArray<int> near_start_, near_cell_;
+  DeviceArray<double> near_reach2_;
+  DeviceArray<Vec3> centre_;
   std::vector<double> clear2_host_;
+  mutable std::vector<int> near_start_host_, near_cell_host_;
+  mutable std::vector<double> near_reach2_host_;
+  mutable std::vector<Vec3> centre_host_;
+  void build_neighbour_lists(const std::vector<Vec3>& centres);
+  void download_neighbour_lists() const;
   std::vector<Vec3> points_host_;
   std::vector<int> cell_host_;
   std::vector<unsigned char> axis_host_;

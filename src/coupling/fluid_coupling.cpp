@@ -40,8 +40,7 @@ void FluidCoupling::set_mesh(const FluidMesh& mesh, double fluid_time_step) {
   check_fluid_mesh(mesh);
   set_time_step(fluid_time_step);
   mesh_ = mesh;
-  locator_ = CellLocator(mesh.centres);
-  cells_.set_mesh(mesh);
+  cells_.set_mesh(mesh);  // builds the host-cell locator that both use
   centre_.assign(mesh.centres);
   have_fluid_ = false;
   if (restored_) {
@@ -165,7 +164,7 @@ void FluidCoupling::evaluate_particle_forces() {
   } else {
     in.cell_void_fraction = cells_out_.void_fraction.data();
   }
-  in.cells = locator_.view();
+  in.cells = cells_.locator().view();
   in.fluid = FluidFieldView{centre_.data(), velocity_.data(), velocity_gradient_.data(), pressure_gradient_.data(),
                             state_.density, state_.viscosity};
   in.drag = settings_.drag;

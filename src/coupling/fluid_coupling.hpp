@@ -122,7 +122,6 @@ class FluidCoupling {
   double fluid_dt_ = 0.0;
   int substeps_ = 0;
   FluidMesh mesh_;
-  CellLocator locator_;
   bool have_fluid_ = false;
   bool restored_ = false;  // forces_ came from a checkpoint (restore)
   FluidState state_;
