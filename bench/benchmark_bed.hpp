@@ -1,5 +1,5 @@
 #pragma once
-// What the benchmarks share: the settled bed of ../shared/bench/liggghts-bed.in
+// What the benchmarks share: the settled bed of bench/liggghts/bed.in
 // (n spheres of d 4 mm, rho 2700, E 1e7 Pa, nu 0.3, e 0.9, mu 0.3,
 // constant-torque rolling friction 0.01, on an 80 x 80 x ceil(n/6400) simple
 // cubic lattice of 4.8 mm with +-0.3 mm jitter, in a 384 x 384 mm box of six

@@ -1,6 +1,6 @@
 // Coupling benchmark (issue 4): what the coupling kernels cost per particle
 // per DEM step beside the contact kernels, on the benchmark bed of
-// dem_bed (../shared/bench/liggghts-bed.in: 102,400 spheres of 4 mm in a
+// dem_bed (bench/liggghts/bed.in: 102,400 spheres of 4 mm in a
 // 384 x 384 x 192 mm box) under a 3-d fluid mesh of cubic cells over the
 // box, handed over as an unstructured list.
 //

@@ -1,4 +1,4 @@
-// DEM benchmark: the settled bed of ../shared/bench/liggghts-bed.in.
+// DEM benchmark: the settled bed of bench/liggghts/bed.in.
 // 102,400 spheres (d 4 mm, rho 2700, E 1e7 Pa, nu 0.3, e 0.9, mu 0.3,
 // constant-torque rolling friction 0.01) created on an 80 x 80 x 16 simple
 // cubic lattice (4.8 mm, +-0.3 mm jitter) in a 384 x 384 x 192 mm box of six

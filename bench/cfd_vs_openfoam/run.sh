@@ -122,7 +122,7 @@ for c in pimpleFoam blockMesh decomposePar reconstructPar mpirun; do
 done
 
 # Debian's binaries need no etc/bashrc (which fails under set -eu), only $USER and a
-# WM_PROJECT_DIR whose etc/ holds controlDict (../shared/recipes/openfoam-dev.sh).
+# WM_PROJECT_DIR whose etc/ holds controlDict (adapters/openfoam/README.md).
 export USER="${USER:-$(id -un)}"
 if [[ -z ${WM_PROJECT_DIR:-} || ! -f ${WM_PROJECT_DIR:-/nonexistent}/etc/controlDict ]]; then
   export WM_PROJECT_DIR=/usr/share/openfoam
