@@ -277,7 +277,46 @@ TEST(CaseFile, InsertionSizeAndFaceErrorsNameLineAndKey) {
             std::string::npos)
       << err;
   err = error_of(replace(base, "face = {", "min = [0.0, 0.0, 0.0]\nface = {"));
-  EXPECT_NE(err.find("give either a region ('min' and 'max') or a 'face'"), std::string::npos) << err;
+  EXPECT_NE(err.find("give one of a box region ('min' and 'max'), a 'cylinder' or a 'face'"), std::string::npos)
+      << err;
+}
+
+// A cylindrical (annular) insertion region: its keys, the axis normalised,
+// solid_fraction from the cylinder's volume pi (R^2 - r^2) L; errors name
+// the line, the table and the key.
+TEST(CaseFile, ReadsCylindricalInsertionRegions) {
+  const std::string cylinder = R"([[insertion]]
+material = "glass"
+diameter = 0.002
+cylinder = { base = [0.05, 0.05, 0.02], axis = [0.0, 0.0, 2.0], length = 0.05, radius = 0.03, inner_radius = 0.01 }
+solid_fraction = 0.2
+)";
+  const DemCase c = read_dem_case(write_case(std::string(valid_case) + cylinder));
+  ASSERT_EQ(c.settings.insertions.size(), 1u);
+  const InsertionSpec& s = c.settings.insertions[0];
+  ASSERT_TRUE(s.cylinder.has_value());
+  EXPECT_FALSE(s.face.has_value());
+  EXPECT_DOUBLE_EQ(s.cylinder->axis.z, 1.0);
+  EXPECT_DOUBLE_EQ(s.cylinder->base.z, 0.02);
+  EXPECT_DOUBLE_EQ(s.cylinder->length, 0.05);
+  EXPECT_DOUBLE_EQ(s.cylinder->inner_radius, 0.01);
+  const double volume = 3.14159265358979323846 * (0.03 * 0.03 - 0.01 * 0.01) * 0.05;
+  EXPECT_EQ(s.count, std::llround(0.2 * volume / (3.14159265358979323846 / 6.0 * 8e-9)));
+  const std::string base = std::string(valid_case) + cylinder;
+  std::string err = error_of(replace(base, "inner_radius = 0.01", "inner_radius = 0.0295"));
+  EXPECT_NE(err.find("[[insertion]] #1 cylinder inner_radius: the radius must exceed the inner radius by more than "
+                     "the largest sphere diameter, 0.002 m"),
+            std::string::npos)
+      << err;
+  err = error_of(replace(base, "axis = [0.0, 0.0, 2.0]", "axis = [0.0, 0.0, 0.0]"));
+  EXPECT_NE(err.find("[[insertion]] #1 cylinder axis"), std::string::npos) << err;
+  err = error_of(replace(base, "length = 0.05", "length = 0.001"));
+  EXPECT_NE(err.find("cylinder length: must exceed the largest sphere diameter, 0.002 m"), std::string::npos) << err;
+  err = error_of(replace(base, "cylinder = {", "min = [0.0, 0.0, 0.0]\ncylinder = {"));
+  EXPECT_NE(err.find("give one of a box region ('min' and 'max'), a 'cylinder' or a 'face'"), std::string::npos)
+      << err;
+  err = error_of(replace(base, "radius = 0.03,", "radius = 0.03, height = 0.1,"));
+  EXPECT_NE(err.find("unknown key 'height'"), std::string::npos) << err;
 }
 
 // [coupling] and [link]: every key read, defaults when absent, bad values

@@ -327,3 +327,55 @@ TEST(Insertion, RestartWithASizeDistributionIsBitIdentical) {
   }
   EXPECT_EQ(straight.inserters()[0].inserted_mass(), second.inserters()[0].inserted_mass());
 }
+
+// A fill of an annular cylinder on an inclined axis (the pour around a pipe
+// that boxes could only tile): 600 spheres of 1 mm in R 10 mm, r 4 mm, L 50
+// mm along (1, 1, 1). Every sphere lies inside (axially in [m, L - m],
+// radially in [r + m, R - m], m the radius, to 1e-12 m of rounding), none
+// overlaps, and the centres are uniform in the volume: the fraction with
+// rho^2 below the middle of its range and the fraction in the axial lower
+// half are each 1/2 within 4 standard errors (sqrt(1/4 / 600) = 0.020;
+// the fill's 1.6 % solids biases neither measurably).
+TEST(Insertion, CylinderFillIsUniformInsideTheAnnulus) {
+  InsertionSpec s;
+  s.size = SizeDistribution::fixed(2.0 * r);
+  s.density = 2500.0;
+  InsertionCylinder c;
+  c.base = {0.01, -0.02, 0.1};
+  c.axis = {1.0, 1.0, 1.0};
+  c.length = 0.05;
+  c.radius = 0.01;
+  c.inner_radius = 0.004;
+  s.cylinder = c;
+  s.count = 600;
+  s.seed = 5;
+  Inserter ins(s);
+  const HostParticles p = ins.insert(0.0, HostParticles{}, 0);
+  ASSERT_EQ(p.size(), 600u);
+  EXPECT_GE(smallest_gap(p), 0.0);
+  const Vec3 axis = (1.0 / std::sqrt(3.0)) * Vec3{1.0, 1.0, 1.0};
+  const double a = c.inner_radius + r, b = c.radius - r;
+  int inner_half = 0, lower_half = 0;
+  for (const Vec3& x : p.pos) {
+    const double t = dot(x - c.base, axis);
+    const double rho2 = norm2(x - c.base - t * axis);
+    ASSERT_GE(t, r - 1e-12);
+    ASSERT_LE(t, c.length - r + 1e-12);
+    ASSERT_GE(std::sqrt(rho2), a - 1e-12);
+    ASSERT_LE(std::sqrt(rho2), b + 1e-12);
+    inner_half += rho2 < 0.5 * (a * a + b * b);
+    lower_half += t < 0.5 * c.length;
+  }
+  EXPECT_NEAR(inner_half / 600.0, 0.5, 4.0 * 0.0204);
+  EXPECT_NEAR(lower_half / 600.0, 0.5, 4.0 * 0.0204);
+  // And a solid cylinder (no core) reaches its axis.
+  s.cylinder->inner_radius = 0.0;
+  Inserter solid(s);
+  const HostParticles q = solid.insert(0.0, HostParticles{}, 0);
+  double closest = 1e300;
+  for (const Vec3& x : q.pos) {
+    const double t = dot(x - c.base, axis);
+    closest = std::fmin(closest, norm(x - c.base - t * axis));
+  }
+  EXPECT_LT(closest, 0.002);  // about 0.4 mm expected for 600 centres uniform in the disc
+}

@@ -1,10 +1,13 @@
 // Rigid-body checks of friction and rolling resistance for a sphere on a plane.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
-#include "dem_test_support.hpp"
+#include "dem/contact_law.hpp"
+#include "dem/material.hpp"
 #include "dem/time_step.hpp"
+#include "dem_test_support.hpp"
 
 using namespace winnow;
 using namespace winnow::test;
@@ -137,5 +140,54 @@ TEST(Rolling, SlopeHeldBelowAndRollsAboveRollingFriction) {
     const double acc = 5.0 / 7.0 * g * (std::sin(alpha) - mu_r * std::cos(alpha));
     const double x = slope_displacement(m, mu_r, 2.0 * mu_r, t);
     EXPECT_NEAR(x, 0.5 * acc * t * t, 0.02 * 0.5 * acc * t * t) << "model " << int(m);
+  }
+}
+
+// The rolling limit's normal force (`[contact] rolling_limit_force`): a CDT
+// contact of two 4 mm spheres (the settled bed's material: E 1e7 Pa, nu 0.3,
+// e 0.9, mu_r 0.01) at an overlap of 10 um, rolling at 10 rad/s, with the
+// normal velocity -0.2 (loading), 0 and +0.2 m/s (unloading). "elastic":
+// |M| = mu_r R* k_n delta with k_n delta = (4/3) E* sqrt(R*) delta^1.5, the
+// Hertz force (LIGGGHTS' cdt), whatever the normal velocity. "normal": |M| =
+// mu_r R* |F_n| with F_n the normal force the same contact applies, damping
+// included: above the elastic limit while loading, below while unloading,
+// equal at rest. Each to 1e-12 (a few roundings of the same products).
+TEST(Rolling, LimitForceIsTheWholeOrTheElasticNormalForce) {
+  const Material bead = material(1e7, 0.3, 2700.0, 0.9, 0.3, 0.01);
+  const PairProperties p = combine(bead, bead, {}, 0, 0);
+  const double r = 2e-3, r_eff = 0.5 * r, overlap = 1e-5;
+  const double m = sphere_mass(2700.0, r);
+  const double hertz = 4.0 / 3.0 * p.e_star * std::sqrt(r_eff) * std::pow(overlap, 1.5);
+  for (double vn : {-0.2, 0.0, 0.2}) {
+    ContactGeometry g;
+    g.normal = {0, 0, 1};
+    g.overlap = overlap;
+    g.contact_velocity = {0, 0, vn};
+    g.relative_omega = {10.0, 0, 0};
+    g.r_eff = r_eff;
+    g.m_eff = 0.5 * m;
+    g.inertia_i = g.inertia_j = 0.4 * m * r * r + m * r * r;
+    double torque[2], normal_force = 0.0;
+    for (int elastic = 0; elastic < 2; ++elastic) {
+      ContactSettings s;
+      s.rolling = RollingModel::constant_torque;
+      s.rolling_limit_elastic = elastic == 1;
+      ContactHistory h;
+      const ContactForce f = hertz_mindlin(g, p, s, 1e-6, h);
+      torque[elastic] = norm(f.rolling_torque);
+      normal_force = f.normal_magnitude;
+      EXPECT_LT(f.rolling_torque.x, 0.0);  // against the rolling
+    }
+    std::printf("  v_n %+.1f m/s: |M| %.6e (normal force %.6e N) vs %.6e (elastic %.6e N)\n", vn, torque[0],
+                normal_force, torque[1], hertz);
+    EXPECT_NEAR(torque[1], 0.01 * r_eff * hertz, 1e-12 * torque[1]) << vn;
+    EXPECT_NEAR(torque[0], 0.01 * r_eff * std::fabs(normal_force), 1e-12 * torque[0]) << vn;
+    if (vn < 0.0) {
+      EXPECT_GT(torque[0], 1.01 * torque[1]);  // loading: damping adds to the limit
+    } else if (vn == 0.0) {
+      EXPECT_NEAR(torque[0], torque[1], 1e-12 * torque[1]);
+    } else {
+      EXPECT_LT(torque[0], 0.99 * torque[1]);  // unloading: it takes from it
+    }
   }
 }

@@ -31,6 +31,12 @@ struct ContactSettings {
   bool allow_attraction = false;
   // EPSD dashpot: C_r = eta_r * 2 sqrt(I_r k_r) (Ai et al. 2011, Eq. 16).
   double rolling_damping = 0.3;
+  // The normal force of the rolling limit M_max = mu_r R* F: false (default),
+  // the whole normal force |F_n|, damping included (Ai et al. 2011, Eq. 9
+  // with F_n the contact force); true, its elastic part k_n delta only, as
+  // LIGGGHTS' `rolling_friction cdt` takes it. They agree at rest and differ
+  // while a contact is loaded or unloaded (impacts).
+  bool rolling_limit_elastic = false;
 };
 
 // What one contact looks like this step, seen from body i.
@@ -88,7 +94,8 @@ WINNOW_HD_INLINE Vec3 rolling_torque(const ContactGeometry& g, const PairPropert
                                      const ContactSettings& s, double kn_secant, double normal_magnitude,
                                      double dt, Vec3& spring) {
   const Vec3 wr = g.relative_omega - dot(g.relative_omega, g.normal) * g.normal;
-  const double limit = p.rolling_friction * g.r_eff * fabs(normal_magnitude);
+  const double normal_force = s.rolling_limit_elastic ? kn_secant * g.overlap : fabs(normal_magnitude);
+  const double limit = p.rolling_friction * g.r_eff * normal_force;
   if (s.rolling == RollingModel::constant_torque) {
     const double w = norm(wr);
     return w > 0.0 ? (-limit / w) * wr : Vec3{};

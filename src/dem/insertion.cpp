@@ -77,13 +77,37 @@ void check_face(InsertionSpec& s) {
     throw std::invalid_argument("a face feeds continuously: give a rate or a mass rate, not a count");
 }
 
+void check_cylinder(InsertionSpec& s) {
+  InsertionCylinder& c = *s.cylinder;
+  if (!(norm(c.axis) > 0.0)) throw std::invalid_argument("an insertion cylinder needs a non-zero axis");
+  c.axis = (1.0 / norm(c.axis)) * c.axis;
+  const double d = 2.0 * s.size.max_radius();
+  if (!(c.inner_radius >= 0.0 && c.radius - c.inner_radius > d && c.length > d))
+    throw std::invalid_argument(
+        "an insertion cylinder must be longer, and its radius must exceed its inner radius by more, than the "
+        "largest sphere diameter");
+}
+
+// Two unit vectors that make a right-handed frame with the unit `axis`.
+void perpendicular_axes(Vec3 axis, Vec3& e1, Vec3& e2) {
+  const Vec3 a = std::fabs(axis.x) <= std::fabs(axis.y) && std::fabs(axis.x) <= std::fabs(axis.z) ? Vec3{1, 0, 0}
+                 : std::fabs(axis.y) <= std::fabs(axis.z)                                        ? Vec3{0, 1, 0}
+                                                                                                 : Vec3{0, 0, 1};
+  e1 = cross(axis, a);
+  e1 = (1.0 / norm(e1)) * e1;
+  e2 = cross(axis, e1);
+}
+
 }  // namespace
 
 Inserter::Inserter(const InsertionSpec& spec) : spec_(spec), rng_(spec.seed) {
   const double r = spec.size.max_radius();
   if (!(spec.size.min_radius() > 0.0)) throw std::invalid_argument("an insertion needs spheres of a diameter > 0");
+  if (spec_.face && spec_.cylinder) throw std::invalid_argument("an insertion takes a face or a cylinder, not both");
   if (spec_.face)
     check_face(spec_);
+  else if (spec_.cylinder)
+    check_cylinder(spec_);
   else if (!(spec.hi.x - spec.lo.x > 2 * r && spec.hi.y - spec.lo.y > 2 * r && spec.hi.z - spec.lo.z > 2 * r))
     throw std::invalid_argument("an insertion region must be wider than the largest sphere diameter in every axis");
   if (spec_.mass_rate > 0.0 && !(spec_.density > 0.0))
@@ -119,9 +143,21 @@ long Inserter::target(double t) const {
   return long(std::floor(spec_.rate * active + 1e-9));
 }
 
-// Centres are drawn from a box (regions) or a rectangle (faces); this box
-// holds every centre that can be drawn.
+// Centres are drawn from a box or a cylinder (regions) or a rectangle
+// (faces); this box holds every centre that can be drawn.
 void Inserter::placement_box(Vec3& lo, Vec3& hi) const {
+  if (spec_.cylinder) {
+    // The ends are discs of the radius: along axis k a disc reaches
+    // radius sqrt(1 - a_k^2) either way of its centre.
+    const InsertionCylinder& c = *spec_.cylinder;
+    const Vec3 top = c.base + c.length * c.axis;
+    const Vec3 reach{c.radius * std::sqrt(std::fmax(0.0, 1.0 - c.axis.x * c.axis.x)),
+                     c.radius * std::sqrt(std::fmax(0.0, 1.0 - c.axis.y * c.axis.y)),
+                     c.radius * std::sqrt(std::fmax(0.0, 1.0 - c.axis.z * c.axis.z))};
+    lo = Vec3{std::fmin(c.base.x, top.x), std::fmin(c.base.y, top.y), std::fmin(c.base.z, top.z)} - reach;
+    hi = Vec3{std::fmax(c.base.x, top.x), std::fmax(c.base.y, top.y), std::fmax(c.base.z, top.z)} + reach;
+    return;
+  }
   if (!spec_.face) {
     lo = spec_.lo;
     hi = spec_.hi;
@@ -143,6 +179,17 @@ void Inserter::placement_box(Vec3& lo, Vec3& hi) const {
 // (so fixed-size fills reproduce earlier runs); faces use uniform_01.
 Vec3 Inserter::draw_centre(double r) {
   const double m = spec_.size.max_radius();
+  if (spec_.cylinder) {
+    // Uniform in volume: the squared distance from the axis is uniform.
+    const InsertionCylinder& c = *spec_.cylinder;
+    const double a = c.inner_radius > 0.0 ? c.inner_radius + m : 0.0, b = c.radius - m;
+    const double rho = std::sqrt(a * a + uniform_01(rng_) * (b * b - a * a));
+    const double theta = 2.0 * pi * uniform_01(rng_);
+    const double t = m + uniform_01(rng_) * (c.length - 2.0 * m);
+    Vec3 e1, e2;
+    perpendicular_axes(c.axis, e1, e2);
+    return c.base + t * c.axis + (rho * std::cos(theta)) * e1 + (rho * std::sin(theta)) * e2;
+  }
   if (!spec_.face) {
     std::uniform_real_distribution<double> ux(spec_.lo.x + m, spec_.hi.x - m), uy(spec_.lo.y + m, spec_.hi.y - m),
         uz(spec_.lo.z + m, spec_.hi.z - m);

@@ -1,7 +1,8 @@
 #pragma once
 // Insertion of new spheres, with sizes drawn from a SizeDistribution: into a
-// box region (all at once, a random fill to a count, or continuously at a
-// rate), or continuously through a rectangular face. Each sphere goes to a
+// box or a cylindrical (or annular) region (all at once, a random fill to a
+// count, or continuously at a rate), or continuously through a rectangular
+// face. Each sphere goes to a
 // random spot where it overlaps no sphere already there and no wall. Host
 // code; the DEM system appends what it returns.
 //
@@ -43,12 +44,27 @@ struct InsertionFace {
   double half_u = 0.0, half_v = 0.0;
 };
 
+// A cylindrical region: the solid of radius `radius` around the axis from
+// `base` along the unit `axis` for `length`, less the core of radius
+// `inner_radius` (0: none; > 0: an annulus, as a pour around a pipe).
+// Centres are drawn uniformly in its volume, the largest sphere radius
+// inside every face: axially in [m, length - m], radially in
+// [inner_radius + m, radius - m] (from 0 without a core), m that radius.
+struct InsertionCylinder {
+  Vec3 base;
+  Vec3 axis;
+  double length = 0.0;
+  double radius = 0.0, inner_radius = 0.0;
+  double volume() const { return 3.14159265358979323846 * (radius * radius - inner_radius * inner_radius) * length; }
+};
+
 struct InsertionSpec {
   int material = 0;
   SizeDistribution size;  // diameters of the inserted spheres
   double density = 0.0;
   Vec3 lo, hi;            // region the centres are drawn from (shrunk by the largest radius)
-  std::optional<InsertionFace> face;  // set: feed through this face instead of into lo..hi
+  std::optional<InsertionCylinder> cylinder;  // set: this region instead of lo..hi
+  std::optional<InsertionFace> face;  // set: feed through this face instead of into a region
   Vec3 velocity;          // of every inserted sphere
   long count = 0;         // > 0: insert this many at `start` (regions only)
   double rate = 0.0;      // > 0: particles per second from `start` to `end`

@@ -356,11 +356,30 @@ InsertionFace read_face(TableReader& r, double largest_radius) {
   return f;
 }
 
-// The region or face of an insertion; a face needs a velocity through it.
+// A cylindrical (or annular) insertion region.
+InsertionCylinder read_cylinder(TableReader& r, double largest_radius) {
+  TableReader t(*r.table("cylinder"), r.file(), r.where() + " cylinder");
+  InsertionCylinder c;
+  c.base = t.vec3("base");
+  c.axis = unit(t, "axis");
+  c.length = t.number("length", std::nullopt, positive());
+  c.radius = t.number("radius", std::nullopt, positive());
+  c.inner_radius = t.number("inner_radius", 0.0, non_negative());
+  const double d = 2.0 * largest_radius;
+  if (!(c.length > d)) t.fail("length", fmt::format("must exceed the largest sphere diameter, {} m", d));
+  if (!(c.radius - c.inner_radius > d))
+    t.fail(c.inner_radius > 0.0 ? "inner_radius" : "radius",
+           fmt::format("the radius must exceed the inner radius by more than the largest sphere diameter, {} m", d));
+  t.finish();
+  return c;
+}
+
+// The region (a box or a cylinder) or face of an insertion; a face needs a
+// velocity through it.
 void read_insertion_place(TableReader& r, InsertionSpec& s) {
   const double largest = s.size.max_radius();
-  if (r.has("face") == (r.has("min") || r.has("max")))
-    r.fail_here("give either a region ('min' and 'max') or a 'face'");
+  const int places = int(r.has("face")) + int(r.has("cylinder")) + int(r.has("min") || r.has("max"));
+  if (places != 1) r.fail_here("give one of a box region ('min' and 'max'), a 'cylinder' or a 'face'");
   s.velocity = r.vec3("velocity", Vec3{});
   if (r.has("face")) {
     s.face = read_face(r, largest);
@@ -369,6 +388,10 @@ void read_insertion_place(TableReader& r, InsertionSpec& s) {
       r.fail("velocity", fmt::format("must have a positive component along the face normal (it has {} m/s)", through));
     for (const char* once : {"count", "solid_fraction"})
       if (r.has(once)) r.fail(once, "a face feeds continuously: give rate or mass_rate");
+    return;
+  }
+  if (r.has("cylinder")) {
+    s.cylinder = read_cylinder(r, largest);
     return;
   }
   s.lo = r.vec3("min");
@@ -401,7 +424,8 @@ void read_insertions(TableReader& top, DemCase& c, const MaterialIndex& index) {
     if (r.has("solid_fraction")) {
       const double f = r.number("solid_fraction", std::nullopt, in_range(1e-6, 0.5));
       const Vec3 d = s.hi - s.lo;
-      s.count = long(std::llround(f * d.x * d.y * d.z / volume));
+      const double region = s.cylinder ? s.cylinder->volume() : d.x * d.y * d.z;
+      s.count = long(std::llround(f * region / volume));
       if (s.count < 1) r.fail("solid_fraction", "gives less than one sphere in this region");
     }
     if (s.count > 0) check_spheres_fit(r, r.has("count") ? "count" : "solid_fraction", double(s.count));
@@ -466,6 +490,8 @@ void read_contact(TableReader& top, DemCase& c) {
                                                               : RollingModel::elastic_plastic;
   c.settings.contact.rolling_damping = r.number("rolling_damping", 0.3, non_negative());
   c.settings.contact.allow_attraction = r.boolean("attractive_normal_force", false);
+  c.settings.contact.rolling_limit_elastic =
+      r.choice("rolling_limit_force", {"normal", "elastic"}, std::string("normal")) == "elastic";
   r.finish();
 }
 
