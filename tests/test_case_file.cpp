@@ -319,6 +319,38 @@ solid_fraction = 0.2
   EXPECT_NE(err.find("unknown key 'height'"), std::string::npos) << err;
 }
 
+// A batch feed: batch = N with its interval; an interval alone, a batch
+// through a face and a batch beside a rate are refused with the key.
+TEST(CaseFile, ReadsBatchFeeds) {
+  const std::string batch = R"([[insertion]]
+material = "glass"
+diameter = 0.002
+min = [0.01, 0.01, 0.05]
+max = [0.09, 0.09, 0.09]
+batch = 200
+interval = 0.05
+start = 0.1
+)";
+  const DemCase c = read_dem_case(write_case(std::string(valid_case) + batch));
+  ASSERT_EQ(c.settings.insertions.size(), 1u);
+  EXPECT_EQ(c.settings.insertions[0].batch, 200);
+  EXPECT_DOUBLE_EQ(c.settings.insertions[0].interval, 0.05);
+  EXPECT_EQ(c.settings.insertions[0].count, 0);
+  const std::string base = std::string(valid_case) + batch;
+  std::string err = error_of(replace(base, "interval = 0.05\n", ""));
+  EXPECT_NE(err.find("missing required key 'interval'"), std::string::npos) << err;
+  err = error_of(replace(base, "batch = 200\n", "rate = 100\n"));
+  EXPECT_NE(err.find("interval: only a batch feed takes an interval"), std::string::npos) << err;
+  err = error_of(replace(base, "batch = 200\n", "batch = 200\nrate = 100\n"));
+  EXPECT_NE(err.find("give exactly one of count, solid_fraction (fill once at start), rate, mass_rate or batch"),
+            std::string::npos)
+      << err;
+  err = error_of(replace(base, "min = [0.01, 0.01, 0.05]\nmax = [0.09, 0.09, 0.09]",
+                         "face = { center = [0.05, 0.05, 0.099], normal = [0, 0, -1], u = [1, 0, 0], length_u = 0.04, "
+                         "length_v = 0.02 }\nvelocity = [0.0, 0.0, -1.0]"));
+  EXPECT_NE(err.find("batch: a face feeds continuously"), std::string::npos) << err;
+}
+
 // [coupling] and [link]: every key read, defaults when absent, bad values
 // refused with the line and key.
 TEST(CaseFile, ReadsCouplingAndLinkSettings) {

@@ -379,3 +379,28 @@ TEST(Insertion, CylinderFillIsUniformInsideTheAnnulus) {
   }
   EXPECT_LT(closest, 0.002);  // about 0.4 mm expected for 600 centres uniform in the disc
 }
+
+// A batch feed (a pour of N spheres every interval, in one table): 40 at
+// start = 5 ms and 40 more every 10 ms until end = 32 ms, so 40 are owed
+// from 5 ms, 80 from 15 ms, 120 from 25 ms and no more after (the batch
+// times 35 ms on lie past the end); each call places exactly what is owed,
+// without overlaps.
+TEST(Insertion, BatchFeedPlacesNEveryInterval) {
+  InsertionSpec s = feed(0.0);
+  s.batch = 40;
+  s.interval = 0.01;
+  s.start = 0.005;
+  s.end = 0.032;
+  Inserter ins(s);
+  const double times[] = {0.004, 0.005, 0.0149, 0.015, 0.025, 0.0351, 1.0};
+  const long owed[] = {0, 40, 40, 80, 120, 120, 120};
+  HostParticles all;
+  for (int k = 0; k < 7; ++k) {
+    EXPECT_EQ(ins.target(times[k]), owed[k]) << "t = " << times[k];
+    all.append(ins.insert(times[k], all, std::int64_t(all.size())));
+    EXPECT_EQ(long(all.size()), owed[k]) << "t = " << times[k];
+  }
+  EXPECT_GE(smallest_gap(all), 0.0);
+  s.interval = 0.0;
+  EXPECT_THROW({ Inserter bad(s); }, std::invalid_argument);
+}

@@ -110,6 +110,8 @@ Inserter::Inserter(const InsertionSpec& spec) : spec_(spec), rng_(spec.seed) {
     check_cylinder(spec_);
   else if (!(spec.hi.x - spec.lo.x > 2 * r && spec.hi.y - spec.lo.y > 2 * r && spec.hi.z - spec.lo.z > 2 * r))
     throw std::invalid_argument("an insertion region must be wider than the largest sphere diameter in every axis");
+  if (spec_.batch > 0 && (spec_.face || !(spec_.interval > 0.0) || spec_.count > 0 || spec_.rate > 0.0))
+    throw std::invalid_argument("a batch feed needs a region, an interval > 0 and no count or rate");
   if (spec_.mass_rate > 0.0 && !(spec_.density > 0.0))
     throw std::invalid_argument("a mass feed needs a density > 0");
   if (spec_.mass_rate > 0.0 && !(spec_.rate > 0.0))
@@ -134,6 +136,12 @@ bool Inserter::due(double t) const {
 long Inserter::target(double t) const {
   if (t < spec_.start) return 0;
   if (spec_.count > 0) return spec_.count;
+  if (spec_.batch > 0) {
+    // Batches at start + k interval, k = 0, 1, ... while within end; the
+    // 1e-9 lets a step that lands on a batch time by rounding take it.
+    const double span = std::fmin(t, spec_.end) - spec_.start;
+    return spec_.batch * (long(std::floor(span / spec_.interval + 1e-9)) + 1);
+  }
   if (by_mass()) {
     if (!due(t)) return inserted_;
     const double owed = requested_mass(t) - inserted_mass_ - sphere_mass(next_radius_);

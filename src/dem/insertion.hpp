@@ -6,7 +6,9 @@
 // random spot where it overlaps no sphere already there and no wall. Host
 // code; the DEM system appends what it returns.
 //
-// Feeds: a `rate` feed owes floor(rate (t - start)) spheres by time t. A
+// Feeds: a `rate` feed owes floor(rate (t - start)) spheres by time t; a
+// batch feed owes `batch` spheres at start and as many again every
+// `interval` after it (up to `end`): a pour of N spheres every dt. A
 // `mass_rate` feed owes mass: the next sphere is due once the mass inserted
 // so far plus its own would not exceed mass_rate (t - start). Its size is
 // drawn in advance (and kept if it finds no spot, so crowding does not bias
@@ -69,6 +71,8 @@ struct InsertionSpec {
   long count = 0;         // > 0: insert this many at `start` (regions only)
   double rate = 0.0;      // > 0: particles per second from `start` to `end`
   double mass_rate = 0.0; // > 0: kg/s instead (then `rate` is only the mean particle rate)
+  long batch = 0;         // > 0: this many at `start` and every `interval` after it (regions only)
+  double interval = 0.0;
   double start = 0.0, end = 1e300;
   std::uint64_t seed = 1;
 };

@@ -414,10 +414,18 @@ void read_insertions(TableReader& top, DemCase& c, const MaterialIndex& index) {
     s.start = r.number("start", 0.0, non_negative());
     s.end = r.number("end", 1e300, positive());
     s.seed = std::uint64_t(r.integer("seed", long(k + 1), 0));
-    const char* modes[] = {"count", "solid_fraction", "rate", "mass_rate"};
+    const char* modes[] = {"count", "solid_fraction", "rate", "mass_rate", "batch"};
     int given = 0;
     for (const char* m : modes) given += r.has(m);
-    if (given != 1) r.fail_here("give exactly one of count, solid_fraction (fill once at start), rate or mass_rate");
+    if (given != 1)
+      r.fail_here("give exactly one of count, solid_fraction (fill once at start), rate, mass_rate or batch");
+    if (r.has("batch")) {
+      if (s.face) r.fail("batch", "a face feeds continuously: give rate or mass_rate");
+      s.batch = r.integer("batch", std::nullopt, 1);
+      s.interval = r.number("interval", std::nullopt, positive());
+    } else if (r.has("interval")) {
+      r.fail("interval", "only a batch feed takes an interval (give batch = N too)");
+    }
     // Mean sphere volume by number: solid fraction and mass rate to counts.
     const double volume = s.size.mean_volume();
     if (r.has("count")) s.count = r.integer("count", std::nullopt, 1);
