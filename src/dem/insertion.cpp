@@ -139,8 +139,11 @@ long Inserter::target(double t) const {
   if (spec_.batch > 0) {
     // Batches at start + k interval, k = 0, 1, ... while within end; the
     // 1e-9 lets a step that lands on a batch time by rounding take it.
+    // (As a double first: a tiny interval over a long run must not
+    // overflow the count.)
     const double span = std::fmin(t, spec_.end) - spec_.start;
-    return spec_.batch * (long(std::floor(span / spec_.interval + 1e-9)) + 1);
+    const double owed = double(spec_.batch) * (std::floor(span / spec_.interval + 1e-9) + 1.0);
+    return owed < 9e18 ? long(owed) : LONG_MAX;
   }
   if (by_mass()) {
     if (!due(t)) return inserted_;

@@ -422,6 +422,7 @@ void read_insertions(TableReader& top, DemCase& c, const MaterialIndex& index) {
     if (r.has("batch")) {
       if (s.face) r.fail("batch", "a face feeds continuously: give rate or mass_rate");
       s.batch = r.integer("batch", std::nullopt, 1);
+      check_spheres_fit(r, "batch", double(s.batch));  // one batch, at least, must fit
       s.interval = r.number("interval", std::nullopt, positive());
     } else if (r.has("interval")) {
       r.fail("interval", "only a batch feed takes an interval (give batch = N too)");
