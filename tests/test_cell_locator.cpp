@@ -113,8 +113,8 @@ TEST(CellLocator, NeighbourListsHoldTheNearestCellsInOrder) {
   const CellLocator locator(centres);
   const CellLocatorView t = locator.host_view();
   for (std::size_t c = 0; c < centres.size(); ++c) {
-    const int begin = t.near_start[c], end = t.near_start[c + 1];
-    ASSERT_EQ(end - begin, kNeighbourCells) << c;
+    ASSERT_EQ(t.near_count, kNeighbourCells);
+    const int begin = int(c) * t.near_count, end = begin + t.near_count;
     std::vector<bool> listed(centres.size(), false);
     double last = 0.0;
     for (int k = begin; k < end; ++k) {

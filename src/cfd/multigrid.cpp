@@ -114,7 +114,8 @@ void coarsest_solve(const StencilView a, const double* b, double* x) {
 
 // b_c = sum of the children's r; one coarse x-line per index.
 void restrict_sum(const Box fb, const Box cb, const double* r, double* b) {
-  parallel_for_items(cb.lines(), cb.lines() ? std::size_t(fb.size() / cb.lines()) : 0, [=] WINNOW_HD(std::size_t line) {
+  // The work of a coarse line: eight fine children a coarse cell.
+  parallel_for_items(cb.lines(), 8 * std::size_t(cb.m[0]), [=] WINNOW_HD(std::size_t line) {
     const int J = int(line % std::size_t(cb.m[1])), K = int(line / std::size_t(cb.m[1]));
     double* out = b + line * std::size_t(cb.m[0]);
     for (int I = 0; I < cb.m[0]; ++I) out[I] = 0.0;

@@ -88,17 +88,6 @@ void parallel_for(std::size_t n, F f) {
 }
 
 template <class F>
-void parallel_for_light(std::size_t n, F f) {
-  const std::int64_t count = static_cast<std::int64_t>(n);
-#pragma omp parallel if (n >= kLightParallelMin)
-  {
-    DeviceAccess open;
-#pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
-  }
-}
-
-template <class F>
 void parallel_for_items(std::size_t n, std::size_t cells_per_item, F f) {
   const std::int64_t count = static_cast<std::int64_t>(n);
 #pragma omp parallel if (n * cells_per_item >= kLightParallelMin)
@@ -107,6 +96,11 @@ void parallel_for_items(std::size_t n, std::size_t cells_per_item, F f) {
 #pragma omp for schedule(static)
     for (std::int64_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
   }
+}
+
+template <class F>
+void parallel_for_light(std::size_t n, F f) {
+  parallel_for_items(n, 1, f);
 }
 #endif
 

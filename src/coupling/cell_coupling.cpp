@@ -76,7 +76,6 @@ CellCoupling::CellCoupling(const CellCouplingSettings& settings) : settings_(set
 void CellCoupling::set_mesh(const std::vector<Vec3>& centres, const std::vector<double>& volumes) {
   check_fluid_mesh(FluidMesh{centres, volumes});
   locator_ = CellLocator(centres);
-  centre_.assign(centres);
   volume_.assign(volumes);
   std::vector<double> length(volumes.size());
   length_min_ = INFINITY;
@@ -152,7 +151,7 @@ void CellCoupling::accumulate(CellCouplingMode mode, const Particles& p, const P
 
 void CellCoupling::accumulate_sampling_sphere(const ParticleFluidForces& forces) {
   const ParticleBinsView view = bins_.view();
-  const Vec3* centre = centre_.data();
+  const Vec3* centre = locator_.centres().data();
   const double* length = length_.data();
   const Vec3* drag = forces.drag_force.data();
   const double* coeff = forces.drag_coefficient.data();
@@ -242,8 +241,8 @@ void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed) 
   pair_count_.resize(n);
   const ParticleBinsView view = bins_.view();
   const CellLocatorView tree = locator_.view();
-  const Vec3* centres = centre_.data();
-  const int cells = int(centre_.size());
+  const Vec3* centres = locator_.centres().data();
+  const int cells = int(locator_.cell_count());
   const double* length = length_.data();
   const double ratio = settings_.support_ratio;
   const ShareImages im = share_images(box);

@@ -161,7 +161,6 @@ class CellCoupling {
  private:
   CellCouplingSettings settings_;
   CellLocator locator_;
-  DeviceArray<Vec3> centre_;
   DeviceArray<double> volume_, length_;  // V_c, L_c
   Vec3 centre_lo_, centre_hi_;           // bounding box of the centres
   double length_min_ = 0.0, length_max_ = 0.0;

@@ -79,8 +79,6 @@ void CellLocator::build_neighbour_lists(const std::vector<Vec3>& centres) {
   const std::size_t n = centres.size();
   const std::size_t want = std::min<std::size_t>(std::size_t(kNeighbourCells), n - 1);
   const CellLocatorView tree = tree_only_host_view();
-  near_start_host_.resize(n + 1);
-  for (std::size_t c = 0; c <= n; ++c) near_start_host_[c] = int(c * want);
   near_cell_host_.assign(n * want, 0);
   near_reach2_host_.assign(n, INFINITY);
   const std::int64_t count = std::int64_t(n);
@@ -111,18 +109,16 @@ void CellLocator::build_neighbour_lists(const std::vector<Vec3>& centres) {
       if (found.size() > want) near_reach2_host_[c] = found[want].first;
     }
   }
-  near_start_.assign(near_start_host_);
+  near_count_ = int(want);
   near_cell_.assign(near_cell_host_);
   near_reach2_.assign(near_reach2_host_);
   centre_.assign(centres);
-  std::vector<int>().swap(near_start_host_);
   std::vector<int>().swap(near_cell_host_);
   std::vector<double>().swap(near_reach2_host_);
 }
 
 void CellLocator::download_neighbour_lists() const {
-  if (!near_start_host_.empty() || near_start_.size() == 0) return;
-  near_start_.copy_to_host(near_start_host_);
+  if (!centre_host_.empty() || centre_.size() == 0) return;
   near_cell_.copy_to_host(near_cell_host_);
   near_reach2_.copy_to_host(near_reach2_host_);
   centre_.copy_to_host(centre_host_);

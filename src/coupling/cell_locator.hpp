@@ -33,12 +33,13 @@ struct CellLocatorView {
   // to x_c than to any other centre (it lies inside the ball inscribed in
   // c's Voronoi cell), so c is its host without a search. nullptr: unused.
   const double* clear2 = nullptr;
-  // Per cell (original index): the kNeighbourCells other cells nearest to
-  // its centre, near_cell[near_start[c] .. near_start[c + 1]), sorted by
-  // their squared distance norm2(x_p - x_c) from it; every centre not in the
-  // list is at least near_reach2[c] from it. `centre`: the centres by
-  // original index. nullptr: no lists (the tree alone decides).
-  const int* near_start = nullptr;
+  // Per cell (original index): the near_count (kNeighbourCells, or every
+  // other cell of a smaller mesh) other cells nearest to its centre,
+  // near_cell[c near_count .. (c + 1) near_count), sorted by their squared
+  // distance norm2(x_p - x_c) from it; every centre not in the list is at
+  // least near_reach2[c] from it. `centre`: the centres by original index.
+  // near_cell nullptr: no lists (the tree alone decides).
+  int near_count = 0;
   const int* near_cell = nullptr;
   const double* near_reach2 = nullptr;
   const Vec3* centre = nullptr;
@@ -71,10 +72,10 @@ WINNOW_HD_INLINE double axis_value(Vec3 v, int a) { return a == 0 ? v.x : (a == 
 // (false). Ties aside (equidistant centres), the answer is the tree's.
 WINNOW_HD_INLINE bool nearest_among_neighbours(const CellLocatorView& t, Vec3 q, int guess, Vec3 guess_centre,
                                                NearestCell& best) {
-  if (!t.near_start) return false;
+  if (!t.near_cell) return false;
   const double d = sqrt(best.distance2);
   double reach = (d + d) * (1.0 + kBoundMargin);
-  for (int k = t.near_start[guess]; k < t.near_start[guess + 1]; ++k) {
+  for (int k = guess * t.near_count; k < (guess + 1) * t.near_count; ++k) {
     const int c = t.near_cell[k];
     const Vec3 p = t.centre[c];
     if (norm2(p - guess_centre) > reach * reach) return true;  // it and all after it are too far
@@ -97,14 +98,14 @@ WINNOW_HD_INLINE bool nearest_among_neighbours(const CellLocatorView& t, Vec3 q,
 // must search). The visiting order is the host, then its list's.
 template <class Visit>
 WINNOW_HD_INLINE bool for_each_cell_within_from(const CellLocatorView& t, Vec3 q, double r2, int host, Visit&& visit) {
-  if (!t.near_start || host < 0) return false;
+  if (!t.near_cell || host < 0) return false;
   const Vec3 xh = t.centre[host];
   const double reach = (sqrt(r2) + sqrt(norm2(q - xh))) * (1.0 + kBoundMargin);
   const double reach2 = reach * reach;
   if (!(reach2 <= t.near_reach2[host])) return false;
   const double dh = exact_distance2(q, xh);
   if (dh < r2) visit(host, dh);
-  for (int k = t.near_start[host]; k < t.near_start[host + 1]; ++k) {
+  for (int k = host * t.near_count; k < (host + 1) * t.near_count; ++k) {
     const int c = t.near_cell[k];
     const Vec3 p = t.centre[c];
     if (norm2(p - xh) > reach2) break;  // it and all after it are too far
@@ -216,18 +217,17 @@ class CellLocator {
   // no cells or a non-finite centre).
   explicit CellLocator(const std::vector<Vec3>& centres);
   CellLocatorView view() const {
-    return {points_.data(),     cell_.data(),      axis_.data(),        int(cell_.size()),
-            clear2_.data(),     near_start_.data(), near_cell_.data(), near_reach2_.data(),
-            centre_.data()};
+    return {points_.data(), cell_.data(),      axis_.data(),        int(cell_.size()), clear2_.data(),
+            near_count_,    near_cell_.data(), near_reach2_.data(), centre_.data()};
   }
   // The same tree in host memory, for host-side queries (tests, tools);
   // the first call copies the neighbour lists back from the device (they
   // are not kept twice: 140 MB for a mesh of a million cells).
   CellLocatorView host_view() const {
     download_neighbour_lists();
-    return {points_host_.data(),     cell_host_.data(),       axis_host_.data(),
-            int(cell_host_.size()),  clear2_host_.data(),     near_start_host_.data(),
-            near_cell_host_.data(),  near_reach2_host_.data(), centre_host_.data()};
+    return {points_host_.data(), cell_host_.data(),       axis_host_.data(),         int(cell_host_.size()),
+            clear2_host_.data(), near_count_,             near_cell_host_.data(),    near_reach2_host_.data(),
+            centre_host_.data()};
   }
   // The tree alone (no shortcut, no neighbour lists): what the shortcuts
   // are tested against.
@@ -235,17 +235,20 @@ class CellLocator {
     return {points_host_.data(), cell_host_.data(), axis_host_.data(), int(cell_host_.size())};
   }
   std::size_t cell_count() const { return cell_.size(); }
+  // The centres by cell index, in device memory (the coupling's one copy).
+  const DeviceArray<Vec3>& centres() const { return centre_; }
 
  private:
   DeviceArray<Vec3> points_;
   DeviceArray<int> cell_;
   DeviceArray<unsigned char> axis_;
   DeviceArray<double> clear2_;
-  DeviceArray<int> near_start_, near_cell_;
+  int near_count_ = 0;
+  DeviceArray<int> near_cell_;
   DeviceArray<double> near_reach2_;
   DeviceArray<Vec3> centre_;
   std::vector<double> clear2_host_;
-  mutable std::vector<int> near_start_host_, near_cell_host_;
+  mutable std::vector<int> near_cell_host_;
   mutable std::vector<double> near_reach2_host_;
   mutable std::vector<Vec3> centre_host_;
   void build_neighbour_lists(const std::vector<Vec3>& centres);

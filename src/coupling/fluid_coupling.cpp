@@ -41,7 +41,6 @@ void FluidCoupling::set_mesh(const FluidMesh& mesh, double fluid_time_step) {
   set_time_step(fluid_time_step);
   mesh_ = mesh;
   cells_.set_mesh(mesh);  // builds the host-cell locator that both use
-  centre_.assign(mesh.centres);
   have_fluid_ = false;
   if (restored_) {
     // The hosts only seed the cell search, but must be cells of this mesh.
@@ -165,7 +164,7 @@ void FluidCoupling::evaluate_particle_forces() {
     in.cell_void_fraction = cells_out_.void_fraction.data();
   }
   in.cells = cells_.locator().view();
-  in.fluid = FluidFieldView{centre_.data(), velocity_.data(), velocity_gradient_.data(), pressure_gradient_.data(),
+  in.fluid = FluidFieldView{cells_.locator().centres().data(), velocity_.data(), velocity_gradient_.data(), pressure_gradient_.data(),
                             state_.density, state_.viscosity};
   in.drag = settings_.drag;
   // The last hosts seed the search (-1 for a particle inserted since).

@@ -125,7 +125,7 @@ class FluidCoupling {
   bool have_fluid_ = false;
   bool restored_ = false;  // forces_ came from a checkpoint (restore)
   FluidState state_;
-  DeviceArray<Vec3> centre_, velocity_, pressure_gradient_;
+  DeviceArray<Vec3> velocity_, pressure_gradient_;
   DeviceArray<Mat3> velocity_gradient_;
   ParticleVoidFraction void_fraction_method_;
   DeviceArray<double> void_fraction_;
