@@ -57,6 +57,24 @@ endif()
 
 include(cmake/WinnowKernels.cmake)
 
+# The Fortran 2003 module of the client library (include/winnow/winnow.f90)
+# and its example: built and run by the suite, since Fortran codes are among
+# the CFD codes the link is for. scripts/setup installs gfortran. Off in the
+# fuzzing build (clang's fuzzer flags are not gfortran's).
+option(WINNOW_FORTRAN "Build the Fortran module and example of the client library (needs gfortran)" ON)
+if(WINNOW_FUZZ)
+  set(WINNOW_FORTRAN OFF)
+endif()
+if(WINNOW_FORTRAN)
+  include(CheckLanguage)
+  check_language(Fortran)
+  if(NOT CMAKE_Fortran_COMPILER)
+    message(FATAL_ERROR "No Fortran compiler for the client library's Fortran example: install gfortran "
+                        "(scripts/setup does) or configure with -DWINNOW_FORTRAN=OFF")
+  endif()
+  enable_language(Fortran)
+endif()
+
 add_subdirectory(src)
 add_subdirectory(apps)
 add_subdirectory(bench)

@@ -6,12 +6,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <string>
 
-#include "io/case_file.hpp"
-#include "io/checkpoint.hpp"
-#include "io/dem_run.hpp"
-#include "io/coupled_run.hpp"
-#include "protocol/dem_server.hpp"
+#include "drivers/coupled_run.hpp"
+#include "drivers/dem_run.hpp"
+#include "formats/case_file.hpp"
+#include "formats/checkpoint.hpp"
+#include "server/dem_server.hpp"
+#include "winnow/client.h"
 
 namespace {
 
@@ -62,7 +64,7 @@ void run_coupled_processes_passively(int argc, char** argv) {
 int main(int argc, char** argv) {
   run_coupled_processes_passively(argc, argv);
   CLI::App app{"Winnow: coupled CFD-DEM for dense gas-solid flows"};
-  app.set_version_flag("--version", "winnow 0.1.0");
+  app.set_version_flag("--version", std::string("winnow ") + winnow_version());
   app.require_subcommand(1);
 
   std::string case_path;

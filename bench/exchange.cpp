@@ -15,8 +15,8 @@
 #include <unistd.h>
 #include <vector>
 
-#include "protocol/transport.h"
-#include "protocol/wire.h"
+#include "link/transport.h"
+#include "link/wire.h"
 #include "winnow/client.h"
 
 namespace {

@@ -20,9 +20,9 @@
 #include <string>
 
 #include "core/device_memory.hpp"
+#include "core/memory_usage.hpp"
 #include "dem/dem_system.hpp"
-#include "io/checkpoint.hpp"
-#include "io/memory_usage.hpp"
+#include "formats/checkpoint.hpp"
 
 using namespace winnow;
 

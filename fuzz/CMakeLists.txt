@@ -4,7 +4,7 @@
 # fuzz/run_fuzz.sh on its own.
 foreach(target case_file stl checkpoint)
   add_executable(fuzz_${target} readers/${target}_fuzz.cpp)
-  target_link_libraries(fuzz_${target} PRIVATE winnow_run)
+  target_link_libraries(fuzz_${target} PRIVATE winnow_formats)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   winnow_target_defaults(fuzz_${target})
 endforeach()

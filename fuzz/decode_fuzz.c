@@ -13,8 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "protocol/transport.h"
-#include "protocol/wire.h"
+#include "link/transport.h"
+#include "link/wire.h"
 
 #define MAX_PAYLOAD (1u << 20)
 #define MAX_CELLS 4096u

@@ -28,7 +28,7 @@ exe="$work/decode_fuzz"
 # printing a line.
 "$clang" -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
   -Wall -Wextra -I"$root/include" -I"$root/src" \
-  "$here/decode_fuzz.c" "$root/src/protocol/wire.c" "$root/src/protocol/transport.c" -o "$exe" ||
+  "$here/decode_fuzz.c" "$root/src/link/wire.c" "$root/src/link/transport.c" -o "$exe" ||
   { echo "run_fuzz: cannot build the fuzzer (is libclang-rt-14-dev installed?)" >&2; exit 1; }
 
 # New inputs go to a scratch corpus; the seeds in fuzz/corpus stay as they are.

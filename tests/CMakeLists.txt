@@ -31,21 +31,27 @@ add_executable(winnow_tests
   test_progress.cpp
   test_timing_report.cpp
   test_large_bed.cpp)
-target_link_libraries(winnow_tests PRIVATE winnow_io winnow_protocol winnow_run GTest::gtest_main)
+target_link_libraries(winnow_tests PRIVATE winnow_server winnow_drivers GTest::gtest_main)
 # test_link.cpp runs the server and the example client as separate processes.
 add_dependencies(winnow_tests winnow prescribed_flow)
 target_compile_definitions(winnow_tests PRIVATE WINNOW_BINARY="$<TARGET_FILE:winnow>"
                                                WINNOW_EXAMPLE_CLIENT="$<TARGET_FILE:prescribed_flow>")
 target_compile_definitions(winnow_tests PRIVATE WINNOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+if(WINNOW_FORTRAN)
+  add_dependencies(winnow_tests prescribed_flow_fortran)
+  target_compile_definitions(winnow_tests PRIVATE WINNOW_FORTRAN_EXAMPLE_CLIENT="$<TARGET_FILE:prescribed_flow_fortran>")
+endif()
 winnow_target_defaults(winnow_tests)
 gtest_discover_tests(winnow_tests DISCOVERY_TIMEOUT 60)
-add_subdirectory(protocol)
+add_subdirectory(link)
 add_subdirectory(cfd)
+add_subdirectory(layers)
 add_subdirectory(openfoam)
 
 # The layers of docs/architecture.md, by the #include lines of src/ (a
 # forbidden include fails it, naming file and line); src/CMakeLists.txt
-# refuses a forbidden link at configure time.
+# refuses a forbidden link at configure time, and tests/layers shows that
+# an upward include does not compile.
 add_test(NAME Architecture.LayersIncludeOnlyWhatIsBelow
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR}/src)
 set_tests_properties(Architecture.LayersIncludeOnlyWhatIsBelow PROPERTIES TIMEOUT 60)

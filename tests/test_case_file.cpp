@@ -9,12 +9,12 @@
 
 #include "dem/dem_system.hpp"
 #include "dem/time_step.hpp"
-#include "io/case_file.hpp"
-#include "io/checkpoint.hpp"
-#include "io/placement_check.hpp"
-#include "io/cfd_case.hpp"
-#include "io/dem_run.hpp"
-#include "io/toml_reader.hpp"
+#include "drivers/dem_run.hpp"
+#include "formats/case_file.hpp"
+#include "formats/cfd_case.hpp"
+#include "formats/checkpoint.hpp"
+#include "formats/placement_check.hpp"
+#include "formats/toml_reader.hpp"
 
 using namespace winnow;
 

@@ -5,9 +5,9 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "io/case_file.hpp"
-#include "io/checkpoint.hpp"
-#include "io/dem_run.hpp"
+#include "drivers/dem_run.hpp"
+#include "formats/case_file.hpp"
+#include "formats/checkpoint.hpp"
 
 using namespace winnow;
 

@@ -17,9 +17,9 @@
 #include <sstream>
 #include <string>
 
-#include "io/checkpoint.hpp"
-#include "io/coupled_run.hpp"
-#include "io/fluid_checkpoint.hpp"
+#include "drivers/coupled_run.hpp"
+#include "formats/checkpoint.hpp"
+#include "formats/fluid_checkpoint.hpp"
 
 namespace fs = std::filesystem;
 using namespace winnow;

@@ -19,9 +19,9 @@
 #include <thread>
 #include <vector>
 
-#include "io/checkpoint.hpp"
-#include "io/coupled_run.hpp"
-#include "io/fluid_checkpoint.hpp"
+#include "drivers/coupled_run.hpp"
+#include "formats/checkpoint.hpp"
+#include "formats/fluid_checkpoint.hpp"
 
 extern char** environ;
 

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "io/coupled_run.hpp"
+#include "drivers/coupled_run.hpp"
 
 namespace fs = std::filesystem;
 

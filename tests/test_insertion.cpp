@@ -5,10 +5,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "dem_test_support.hpp"
 #include "dem/time_step.hpp"
-#include "io/case_file.hpp"
-#include "io/checkpoint.hpp"
+#include "dem_test_support.hpp"
+#include "formats/case_file.hpp"
+#include "formats/checkpoint.hpp"
 
 using namespace winnow;
 using namespace winnow::test;

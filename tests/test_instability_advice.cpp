@@ -12,9 +12,9 @@
 #include <sstream>
 
 #include "dem/unstable_state.hpp"
-#include "io/case_file.hpp"
-#include "io/dem_run.hpp"
-#include "io/instability_advice.hpp"
+#include "drivers/dem_run.hpp"
+#include "formats/case_file.hpp"
+#include "formats/instability_advice.hpp"
 
 namespace fs = std::filesystem;
 using namespace winnow;

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "io/checkpoint.hpp"
+#include "formats/checkpoint.hpp"
 
 namespace fs = std::filesystem;
 

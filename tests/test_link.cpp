@@ -20,9 +20,9 @@
 #include <thread>
 #include <vector>
 
-#include "io/checkpoint.hpp"
-#include "protocol/transport.h"
-#include "protocol/wire.h"
+#include "formats/checkpoint.hpp"
+#include "link/transport.h"
+#include "link/wire.h"
 
 extern char** environ;
 
@@ -161,7 +161,55 @@ void run_hundred_steps(const std::string& name, const std::string& listen) {
   fs::remove_all(dir);
 }
 
+// The number after `key` in the last report line of an example's output.
+double last_reported(const std::string& out, const std::string& key) {
+  const auto at = out.rfind(key);
+  return at == std::string::npos ? NAN : std::stod(out.substr(at + key.size()));
+}
+
+// One example client, `steps` steps against a fresh server; its output.
+std::string run_example(const std::string& client_binary, const std::string& name, int steps) {
+  const fs::path dir = fresh_dir(name);
+  const Process server = start_server(dir, "tcp://127.0.0.1:0");
+  const std::string address = wait_for_address(dir / "address", server);
+  if (address.empty()) return "";
+  const Process client = spawn({client_binary, address, "--steps", std::to_string(steps)}, dir, "client");
+  const int client_status = wait_for(client, 120.0);
+  const int server_status = wait_for(server, 30.0);
+  const std::string out = read_text(client.out);
+  EXPECT_TRUE(WIFEXITED(client_status) && WEXITSTATUS(client_status) == 0) << read_text(client.err);
+  EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) == 0) << read_text(server.err);
+  fs::remove_all(dir);
+  return out;
+}
+
 }  // namespace
+
+// The Fortran example (include/winnow/winnow.f90's module, the struct call
+// winnow_exchange_fields, the shared library) against the C example (the
+// positional call, the static library) on the same case: the DEM is
+// deterministic, so the same fields in give the same results out. Both print
+// seven significant digits: equal to a relative 1e-6 (twice the printing's
+// half-unit), and the solid volume is the beads' own (the conservative cell
+// mode) to the 1e-9 of its ten digits. A wrong stride, a swapped array or a
+// struct laid out differently from C's would change the force.
+TEST(Link, FortranClientGetsWhatTheCClientGets) {
+#ifndef WINNOW_FORTRAN_EXAMPLE_CLIENT
+  GTEST_SKIP() << "built with -DWINNOW_FORTRAN=OFF: no Fortran example";
+#else
+  const std::string c_out = run_example(WINNOW_EXAMPLE_CLIENT, "c_example", 20);
+  const std::string f_out = run_example(WINNOW_FORTRAN_EXAMPLE_CLIENT, "fortran_example", 20);
+  ASSERT_NE(f_out.find("step   20  t = 0.0040 s  512 particles  KE "), std::string::npos) << f_out;
+  const double beads = 512 * M_PI / 6.0 * 8e-9;
+  EXPECT_NEAR(last_reported(f_out, "solid volume in the cells ") / beads, 1.0, 1e-9) << f_out;
+  const double c_force = last_reported(c_out, "gas force on the bed ");
+  const double f_force = last_reported(f_out, "gas force on the bed ");
+  ASSERT_GT(c_force, 0.0) << c_out;
+  EXPECT_NEAR(f_force / c_force, 1.0, 1e-6) << "C:\n" << c_out << "\nFortran:\n" << f_out;
+  // KE is printed to four digits: twice the half-unit is 1e-3.
+  EXPECT_NEAR(last_reported(f_out, "KE ") / last_reported(c_out, "KE "), 1.0, 1e-3);
+#endif
+}
 
 TEST(Link, HundredCoupledStepsOverTcp) { run_hundred_steps("tcp", "tcp://127.0.0.1:0"); }
 
@@ -580,7 +628,7 @@ TEST(Link, UnstableDemIsReportedToTheClient) {
   const int server_status = wait_for(server, 60.0);
   EXPECT_TRUE(WIFEXITED(client_status) && WEXITSTATUS(client_status) == 1) << read_text(client.err);
   EXPECT_NE(read_text(client.err).find("WINNOW_ERR_SERVER"), std::string::npos) << read_text(client.err);
-  // The likely cause, not "reduce the time step" (io/instability_advice.hpp).
+  // The likely cause, not "reduce the time step" (formats/instability_advice.hpp).
   EXPECT_NE(read_text(client.err).find("the gas velocity the CFD side sent: up to 1e+09 m/s"), std::string::npos)
       << read_text(client.err);
   EXPECT_TRUE(WIFEXITED(server_status) && WEXITSTATUS(server_status) != 0) << read_text(server.err);

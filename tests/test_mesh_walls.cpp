@@ -13,11 +13,11 @@
 
 #include "dem/time_step.hpp"
 #include "dem_test_support.hpp"
-#include "io/case_file.hpp"
-#include "io/checkpoint.hpp"
-#include "io/dem_run.hpp"
-#include "io/toml_reader.hpp"
-#include "io/stl_reader.hpp"
+#include "drivers/dem_run.hpp"
+#include "formats/case_file.hpp"
+#include "formats/checkpoint.hpp"
+#include "formats/stl_reader.hpp"
+#include "formats/toml_reader.hpp"
 
 using namespace winnow;
 using namespace winnow::test;

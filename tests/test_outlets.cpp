@@ -7,11 +7,11 @@
 #include <random>
 #include <sstream>
 
-#include "dem_test_support.hpp"
 #include "dem/time_step.hpp"
-#include "io/case_file.hpp"
-#include "io/checkpoint.hpp"
-#include "io/dem_run.hpp"
+#include "dem_test_support.hpp"
+#include "drivers/dem_run.hpp"
+#include "formats/case_file.hpp"
+#include "formats/checkpoint.hpp"
 
 using namespace winnow;
 using namespace winnow::test;

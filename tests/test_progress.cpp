@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <string>
 
-#include "io/progress.hpp"
+#include "formats/progress.hpp"
 
 using namespace winnow;
 

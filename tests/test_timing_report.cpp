@@ -14,9 +14,9 @@
 #include <sstream>
 #include <string>
 
-#include "io/coupled_run.hpp"
-#include "io/coupled_timing.hpp"
-#include "io/timing_report.hpp"
+#include "drivers/coupled_run.hpp"
+#include "drivers/coupled_timing.hpp"
+#include "formats/timing_report.hpp"
 
 namespace fs = std::filesystem;
 

@@ -11,11 +11,11 @@
 #include <filesystem>
 
 #include "coupling/fluid_coupling.hpp"
-#include "dem/time_step.hpp"
 #include "coupling_test_support.hpp"
+#include "dem/time_step.hpp"
 #include "dem_test_support.hpp"
-#include "io/checkpoint.hpp"
-#include "io/frame_writer.hpp"
+#include "formats/checkpoint.hpp"
+#include "formats/frame_writer.hpp"
 
 using namespace winnow;
 using namespace winnow::test;

@@ -6,7 +6,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "io/vtk_writer.hpp"
+#include "formats/vtk_writer.hpp"
 
 using namespace winnow;
 

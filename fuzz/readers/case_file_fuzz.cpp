@@ -1,5 +1,5 @@
-// libFuzzer target for the case-file readers (io/case_file.hpp,
-// io/cfd_case.hpp): arbitrary bytes as a case.toml, read as `winnow dem`
+// libFuzzer target for the case-file readers (formats/case_file.hpp,
+// formats/cfd_case.hpp): arbitrary bytes as a case.toml, read as `winnow dem`
 // and, when it has a [cfd] table, as `winnow run` read it. A refusal with a
 // message (CaseError, a std::runtime_error naming the key) is what the
 // readers are for; a crash, a sanitizer report, an allocation past
@@ -13,10 +13,10 @@
 #include <new>
 #include <vector>
 
+#include "formats/case_file.hpp"
+#include "formats/cfd_case.hpp"
+#include "formats/stl_reader.hpp"
 #include "fuzz_file.hpp"
-#include "io/case_file.hpp"
-#include "io/cfd_case.hpp"
-#include "io/stl_reader.hpp"
 
 using namespace winnow;
 

@@ -1,4 +1,4 @@
-// libFuzzer target for the checkpoint reader (io/checkpoint.hpp) and for
+// libFuzzer target for the checkpoint reader (formats/checkpoint.hpp) and for
 // restoring what it accepts (DemSystem::restore) into the system of a small
 // case, then stepping it. The input's last 8 bytes are replaced by the
 // FNV-1a hash of the rest, so that mutations reach the section parser and
@@ -13,10 +13,10 @@
 #include <new>
 #include <vector>
 
+#include "formats/case_file.hpp"
+#include "formats/checkpoint.hpp"
+#include "formats/stl_reader.hpp"
 #include "fuzz_file.hpp"
-#include "io/case_file.hpp"
-#include "io/checkpoint.hpp"
-#include "io/stl_reader.hpp"
 
 using namespace winnow;
 

@@ -1,4 +1,4 @@
-// libFuzzer target for the STL reader (io/stl_reader.hpp): arbitrary bytes
+// libFuzzer target for the STL reader (formats/stl_reader.hpp): arbitrary bytes
 // as an STL file, ASCII or binary, read with a non-trivial transform. The
 // reader may refuse the file (StlError); anything else — a crash, a
 // sanitizer report, another exception, a triangle with a non-finite vertex
@@ -7,8 +7,8 @@
 #include <cstdlib>
 #include <vector>
 
+#include "formats/stl_reader.hpp"
 #include "fuzz_file.hpp"
-#include "io/stl_reader.hpp"
 
 using namespace winnow;
 

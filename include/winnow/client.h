@@ -9,10 +9,16 @@
  *   winnow_client* c;
  *   winnow_connect("tcp://127.0.0.1:5000", NULL, &c);        // HELLO / WELCOME
  *   winnow_send_mesh(c, 0, n, centres, volumes, dt, t0, eps); // MESH / RESULTS
+ *   winnow_fields in;   winnow_fields_init(&in);            // name the arrays once
+ *   winnow_results out; winnow_results_init(&out);
+ *   in.velocity = u; ...; out.void_fraction = eps; ...
  *   for (k = 1; ...; ++k)
- *     winnow_exchange(c, k, rho, mu, dt, u, grad_u, grad_p,   // FIELDS / RESULTS
- *                     eps, source, beta, vbar);
+ *     winnow_exchange_fields(c, k, &in, &out);                // FIELDS / RESULTS
  *   winnow_close(c);                                         // END / END
+ *
+ * (winnow_exchange, the same call with twelve positional arguments, is kept
+ * for codes written against it.) From Fortran: include/winnow/winnow.f90,
+ * a Fortran 2003 module of ISO_C_BINDING interfaces to these functions.
  *
  * Every function returns a winnow_status code (WINNOW_OK = 0). After a
  * failure, winnow_last_error(c) says what went wrong in words (including the
@@ -45,6 +51,11 @@ extern "C" {
 #endif
 
 #define WINNOW_PROTOCOL_VERSION 1
+
+/* The version of this library, "MAJOR.MINOR.PATCH" (the project's version,
+ * set in one place: the top-level CMakeLists.txt), so that a code can say
+ * what it runs against. */
+WINNOW_API const char* winnow_version(void);
 
 /* Status codes; the same numbers as the protocol's ERROR codes. */
 typedef enum winnow_status {
@@ -136,6 +147,35 @@ WINNOW_API int winnow_exchange(winnow_client* client, int64_t step, double densi
                                double time_step, const double* velocity, const double* velocity_gradient,
                                const double* pressure_gradient, double* void_fraction, double* source,
                                double* drag_coefficient, double* particle_velocity);
+
+/* The same call with its arrays named: what winnow_exchange_fields sends
+ * and what it fills. Initialise with winnow_fields_init / winnow_results_init
+ * (zeros and NULLs), then set the fields; the pointers are the caller's,
+ * read or written only during the call. */
+typedef struct winnow_fields {
+  double density;                   /* kg/m^3 */
+  double viscosity;                 /* dynamic, Pa s */
+  double time_step;                 /* this CFD step, s */
+  const double* velocity;           /* [3n], m/s */
+  const double* velocity_gradient;  /* [9n], 1/s, grad_u[9c + 3i + j] = du_i/dx_j */
+  const double* pressure_gradient;  /* [3n], Pa/m */
+} winnow_fields;
+
+typedef struct winnow_results {
+  double* void_fraction;      /* [n], required */
+  double* source;             /* [3n], N/m^3 on the fluid, required */
+  double* drag_coefficient;   /* [n], kg/(m^3 s), or NULL (WINNOW_CAP_IMPLICIT_DRAG) */
+  double* particle_velocity;  /* [3n], m/s, or NULL (WINNOW_CAP_IMPLICIT_DRAG) */
+} winnow_results;
+
+WINNOW_API void winnow_fields_init(winnow_fields* fields);
+WINNOW_API void winnow_results_init(winnow_results* results);
+
+/* winnow_exchange with its arguments in the two structs: the same message,
+ * the same checks, the same results. WINNOW_ERR_ARGUMENT if either struct is
+ * NULL. */
+WINNOW_API int winnow_exchange_fields(winnow_client* client, int64_t step, const winnow_fields* fields,
+                                      winnow_results* results);
 
 /* The DEM time after the last exchange (s). */
 WINNOW_API double winnow_server_time(const winnow_client* client);

@@ -17,8 +17,9 @@ add_library(winnow_cfd STATIC
   mesh.cpp
   flow_solver.cpp)
 # The fluid solver knows nothing of particles: it links the portable layer
-# only (core/: device arrays, launches, its include path, OpenMP and the
-# CUDA/Thrust definitions). tests/check_layers.py holds its includes to it.
+# only (core/: device arrays, launches, OpenMP and the CUDA/Thrust
+# definitions), so an include of dem/ or coupling/ does not compile.
+winnow_layer_includes(winnow_cfd cfd)
 target_link_libraries(winnow_cfd PUBLIC winnow_core)
 winnow_target_defaults(winnow_cfd)
 if(WINNOW_CUDA)

@@ -1,7 +1,7 @@
 #pragma once
 // Everything of the built-in solver that one step carries to the next,
 // copied to the host: what `winnow run` checkpoints so that a coupled run
-// resumes bit for bit (io/fluid_checkpoint.hpp). What a step recomputes
+// resumes bit for bit (formats/fluid_checkpoint.hpp). What a step recomputes
 // from these (face coefficients, the explicit fields, the pressure
 // correction, the linear solvers' work arrays) is not kept.
 #include <array>

@@ -1,7 +1,7 @@
 #pragma once
 // The error a DEM step raises when the state has gone non-finite (a
 // position or energy that is NaN or infinite): the drivers catch it and add
-// what the case says about the likely cause (io/instability_advice.hpp).
+// what the case says about the likely cause (formats/instability_advice.hpp).
 #include <stdexcept>
 
 namespace winnow {

@@ -12,9 +12,7 @@ add_executable(winnow_cfd_tests
   test_cfd_case.cpp
   test_cfd_time_order.cpp
   test_cfd_stress.cpp
-  test_cfd_restart.cpp
-  # The [cfd] reader on its own, without the rest of winnow_run.
-  ${PROJECT_SOURCE_DIR}/src/io/cfd_case.cpp)
-target_link_libraries(winnow_cfd_tests PRIVATE winnow_cfd winnow_io GTest::gtest_main OpenMP::OpenMP_CXX)
+  test_cfd_restart.cpp)
+target_link_libraries(winnow_cfd_tests PRIVATE winnow_formats GTest::gtest_main OpenMP::OpenMP_CXX)
 winnow_target_defaults(winnow_cfd_tests)
 gtest_discover_tests(winnow_cfd_tests DISCOVERY_TIMEOUT 60)

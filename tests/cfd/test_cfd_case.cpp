@@ -8,8 +8,8 @@
 #include <fstream>
 #include <string>
 
-#include "io/cfd_case.hpp"
-#include "io/toml_reader.hpp"
+#include "formats/cfd_case.hpp"
+#include "formats/toml_reader.hpp"
 
 using namespace winnow;
 
@@ -139,7 +139,7 @@ TEST(CfdCase, ReadsTheTimeSchemeAndTheStress) {
 }
 
 // [simulation] and [output] are read by the CFD side as the DEM side reads
-// them (io/shared_tables.hpp), with the same checks: a gravity that is not
+// them (formats/shared_tables.hpp), with the same checks: a gravity that is not
 // three numbers, a wordy end time or a negative output interval are
 // refused naming the key, where the CFD reader used to fall back to its
 // own defaults without a word (issue 18).

@@ -5,7 +5,7 @@
  * sub-steps, the server's wall time), the solid volume and the bed height
  * from the void fraction, the area-averaged pressure on chosen patches and
  * the pressure drop between the first two, raw and less the gas head.
- * Definitions match the built-in solver's monitors (src/io/fluid_monitors):
+ * Definitions match the built-in solver's monitors (src/drivers/fluid_monitors):
  * the bed height is where the cumulative solid volume, counted up against
  * gravity, reaches 95 % (each cell's solid spread evenly over its height).
  */

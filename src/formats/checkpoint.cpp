@@ -1,0 +1,233 @@
+#include "formats/checkpoint.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fmt/format.h>
+#include <set>
+
+#include "core/memory_usage.hpp"
+#include "formats/atomic_file.hpp"
+#include "formats/section_file.hpp"
+
+namespace winnow {
+
+namespace {
+
+// The DEM checkpoint's kind of section file (docs/checkpoint-format.md).
+constexpr SectionFileKind kDemCheckpoint{"WINNOWCK", checkpoint_format_version, "Winnow checkpoint"};
+
+static_assert(sizeof(MeshContactSlot) == 80, "docs/checkpoint-format.md documents an 80-byte mesh slot");
+
+// The progress of one large checkpoint write, on `log`.
+class WriteReport {
+ public:
+  WriteReport(std::FILE* log, const std::string& path) : log_(log), path_(path), start_(now()), last_(start_) {}
+  void encoded(std::size_t bytes) {
+    on_ = log_ && bytes > (std::size_t(256) << 20);
+    if (on_) std::fprintf(log_, "checkpoint: writing %s to %s\n", format_bytes(double(bytes)).c_str(), path_.c_str());
+  }
+  void written(std::size_t done, std::size_t total) {
+    if (!on_ || done == total || now() - last_ < 2.0) return;
+    last_ = now();
+    std::fprintf(log_, "checkpoint: %.0f%% of %s, %.1f s\n", 100.0 * double(done) / double(total),
+                 format_bytes(double(total)).c_str(), last_ - start_);
+    std::fflush(log_);
+  }
+  void finished(std::size_t bytes) const {
+    if (!on_) return;
+    const double t = now() - start_;
+    std::fprintf(log_, "checkpoint: %s in %.1f s (%.0f MB/s, synced to disk)\n", format_bytes(double(bytes)).c_str(), t,
+                 1e-6 * double(bytes) / t);
+    std::fflush(log_);
+  }
+
+ private:
+  static double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
+  std::FILE* log_;
+  std::string path_;
+  double start_, last_;
+  bool on_ = false;
+};
+
+}  // namespace
+
+void write_checkpoint(const std::string& path, const DemState& s, std::FILE* log) {
+  write_checkpoint(path, view_of(s), log);
+}
+
+void write_checkpoint(const std::string& path, const DemStateView& s, std::FILE* log) {
+  WriteReport report(log, path);
+  SectionWriter w(kDemCheckpoint);
+  w.section("meta.f64", std::vector<double>{s.time, s.time_step});
+  w.section("meta.i64", std::vector<std::int64_t>{s.steps, s.rebuilds, s.n_walls, s.next_id});
+  w.section("p.pos", s.pos);
+  w.section("p.vel", s.vel);
+  w.section("p.omega", s.omega);
+  w.section("p.force", s.force);
+  w.section("p.torque", s.torque);
+  w.section("p.ext_force", s.ext_force);
+  w.section("p.ext_torque", s.ext_torque);
+  w.section("p.radius", s.radius);
+  w.section("p.mass", s.mass);
+  w.section("p.material", s.material);
+  w.section("p.id", s.id);
+  w.section("nl.pos_at_build", s.pos_at_build);
+  w.section("nl.row_start", s.row_start);
+  w.section("nl.partner", s.partner);
+  w.section("nl.rev_start", s.reverse_start);
+  w.section("nl.rev_pair", s.reverse_pair);
+  w.section("nl.rev_slot", s.reverse_slot);
+  w.section("nl.partner_id", s.partner_id);
+  w.section("nl.shear", s.shear);
+  w.section("nl.rolling", s.rolling_spring);
+  w.section("nl.force_j", s.force_on_j);
+  w.section("nl.torque_j", s.torque_on_j);
+  w.section("nl.touching", s.touching);
+  w.section("w.history", s.wall_history);
+  w.section("w.active", s.wall_active);
+  w.section("w.mesh_slots", s.mesh_slots);
+  w.section("out.count", s.outlet_count);
+  w.section("out.mass", s.outlet_mass);
+  w.section("w.positions", s.wall_positions);
+  std::string joined;
+  for (const std::string& ins : s.insertion_states) joined += ins + '\n';
+  w.section("ins.state", std::vector<char>(joined.begin(), joined.end()));
+  if (s.fluid_present) {
+    w.section("f.host_cell", s.host_cell);
+    w.section("f.drag", s.drag_force);
+    w.section("f.velocity", s.fluid_velocity);
+    w.section("f.drag_k", s.drag_coefficient);
+    w.section("f.void_frac", s.void_fraction);
+  }
+  const std::size_t bytes = w.bytes();
+  report.encoded(bytes);
+  AtomicFile f(path);
+  w.write_to(f, [&](std::size_t done) { report.written(done, bytes); });
+  f.commit(Durability::synced);
+  report.finished(bytes);
+}
+
+namespace {
+
+// The sections a sphere is made of (what read_checkpoint_spheres keeps).
+const std::set<std::string> kSphereSections = {"p.pos", "p.vel", "p.omega", "p.radius", "p.material", "p.id"};
+
+void read_spheres(SectionReader& r, HostParticles& p) {
+  p.pos = r.get<Vec3>("p.pos");
+  p.vel = r.get<Vec3>("p.vel");
+  p.omega = r.get<Vec3>("p.omega");
+  p.radius = r.get<double>("p.radius");
+  p.material = r.get<int>("p.material");
+  p.id = r.get<std::int64_t>("p.id");
+  for (std::size_t len : {p.vel.size(), p.omega.size(), p.radius.size(), p.material.size(), p.id.size()})
+    if (len != p.pos.size()) r.fail("the particle sections differ in length");
+}
+
+}  // namespace
+
+HostParticles read_checkpoint_spheres(const std::string& path) {
+  SectionReader r(kDemCheckpoint, path, kSphereSections);
+  r.parse();
+  HostParticles p;
+  read_spheres(r, p);
+  return p;
+}
+
+DemState read_checkpoint(const std::string& path) {
+  SectionReader r(kDemCheckpoint, path);
+  r.parse();
+  DemState s;
+  const std::vector<double> mf = r.get<double>("meta.f64");
+  const std::vector<std::int64_t> mi = r.get<std::int64_t>("meta.i64");
+  if (mf.size() != 2 || mi.size() != 4) r.fail("the meta sections have the wrong length");
+  s.time = mf[0];
+  s.time_step = mf[1];
+  s.steps = long(mi[0]);
+  s.list.rebuilds = long(mi[1]);
+  s.walls.n_walls = int(mi[2]);
+  s.next_id = mi[3];
+  HostParticles& p = s.particles;
+  read_spheres(r, p);
+  p.force = r.get<Vec3>("p.force");
+  p.torque = r.get<Vec3>("p.torque");
+  p.ext_force = r.get<Vec3>("p.ext_force");
+  p.ext_torque = r.get<Vec3>("p.ext_torque");
+  p.mass = r.get<double>("p.mass");
+  const std::size_t n = p.size();
+  for (std::size_t len : {p.force.size(), p.torque.size(), p.ext_force.size(), p.ext_torque.size(), p.mass.size()})
+    if (len != n) r.fail("the particle sections differ in length");
+  NeighborListState& l = s.list;
+  l.pos_at_build = r.get<Vec3>("nl.pos_at_build");
+  l.row_start = r.get<int>("nl.row_start");
+  l.partner = r.get<int>("nl.partner");
+  l.reverse_start = r.get<int>("nl.rev_start");
+  l.reverse_pair = r.get<int>("nl.rev_pair");
+  l.reverse_slot = r.get<int>("nl.rev_slot");
+  l.partner_id = r.get<std::int64_t>("nl.partner_id");
+  l.shear = r.get<Vec3>("nl.shear");
+  l.rolling_spring = r.get<Vec3>("nl.rolling");
+  l.force_on_j = r.get<Vec3>("nl.force_j");
+  l.torque_on_j = r.get<Vec3>("nl.torque_j");
+  l.touching = r.get<std::uint8_t>("nl.touching");
+  s.walls.history = r.get<ContactHistory>("w.history");
+  s.walls.active = r.get<std::uint64_t>("w.active");
+  s.walls.mesh_slots = r.get<MeshContactSlot>("w.mesh_slots");
+  const std::vector<std::int64_t> taken = r.get<std::int64_t>("out.count");
+  s.outlet_count.assign(taken.begin(), taken.end());
+  s.outlet_mass = r.get<double>("out.mass");
+  s.wall_positions = r.get<Vec3>("w.positions");
+  const std::vector<char> joined = r.get<char>("ins.state");
+  std::string one;
+  for (char ch : joined) {
+    if (ch != '\n') {
+      one += ch;
+      continue;
+    }
+    s.insertion_states.push_back(one);
+    one.clear();
+  }
+  if (r.has("f.drag")) {  // written by a coupled server
+    FluidForceState& f = s.fluid;
+    f.present = true;
+    f.host_cell = r.get<int>("f.host_cell");
+    f.drag_force = r.get<Vec3>("f.drag");
+    f.fluid_velocity = r.get<Vec3>("f.velocity");
+    f.drag_coefficient = r.get<double>("f.drag_k");
+    f.void_fraction = r.get<double>("f.void_frac");
+    for (std::size_t len : {f.host_cell.size(), f.drag_force.size(), f.fluid_velocity.size(),
+                            f.drag_coefficient.size(), f.void_fraction.size()})
+      if (len != n) r.fail("the fluid-force sections differ in length from the particles");
+  }
+  // No run writes a non-finite state (the drivers stop first), so a file
+  // that holds one is damaged: refused before any kernel sees it (found by
+  // fuzz/readers/checkpoint_fuzz.cpp: a NaN position reached the feed's
+  // overlap grid).
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 x = p.pos[i], v = p.vel[i], w = p.omega[i];
+    if (!std::isfinite(x.x + x.y + x.z) || !std::isfinite(v.x + v.y + v.z) || !std::isfinite(w.x + w.y + w.z))
+      r.fail(fmt::format("particle {} (id {}) has a non-finite position, velocity or spin", i, p.id[i]));
+    if (!(p.radius[i] > 0.0 && std::isfinite(p.radius[i])) || !(p.mass[i] > 0.0 && std::isfinite(p.mass[i])))
+      r.fail(fmt::format("particle {} (id {}) has radius {} and mass {}; both must be positive", i, p.id[i],
+                         p.radius[i], p.mass[i]));
+  }
+  // Indices must stay inside the arrays they index.
+  const std::size_t m = l.partner.size();
+  for (int j : l.partner)
+    if (j < 0 || std::size_t(j) >= n) r.fail("a neighbour index is out of range");
+  for (int q : l.reverse_pair)
+    if (q < 0 || std::size_t(q) >= m) r.fail("a reverse-pair index is out of range");
+  for (int q : l.reverse_slot)
+    if (q < 0 || std::size_t(q) >= m) r.fail("a reverse-slot index is out of range");
+  for (const std::vector<int>* rows : {&l.row_start, &l.reverse_start}) {
+    if (rows->size() != n + 1 || rows->front() != 0 || std::size_t(rows->back()) != m)
+      r.fail("the neighbour-list rows do not match the pair count");
+    for (std::size_t i = 0; i < n; ++i)
+      if ((*rows)[i] > (*rows)[i + 1]) r.fail("the neighbour-list rows are not ordered");
+  }
+  return s;
+}
+
+}  // namespace winnow

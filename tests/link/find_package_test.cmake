@@ -1,0 +1,77 @@
+# FindPackage test: installs this build into a temporary prefix, then
+# configures, builds and runs find_package_test/ against it, as an outside
+# project would. Run with cmake -P and
+#   -DBUILD_DIR=<this build>  -DSOURCE_DIR=<find_package_test>  -DWORK_DIR=<scratch>
+#   -DGENERATOR=<generator>   -DC_COMPILER=<compiler>   -DNM=<nm, for the export check>
+foreach(var BUILD_DIR SOURCE_DIR WORK_DIR)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "find_package_test.cmake: -D${var}=... is required")
+  endif()
+endforeach()
+
+function(run)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
+  if(NOT rc EQUAL 0)
+    list(JOIN ARGN " " command)
+    message(FATAL_ERROR "failed (${rc}): ${command}\n${out}")
+  endif()
+endfunction()
+
+file(REMOVE_RECURSE ${WORK_DIR})
+set(prefix ${WORK_DIR}/prefix)
+# Only the client's component: the test does not depend on what else the
+# project installs (and has built).
+run(${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix} --component winnow_client)
+foreach(f include/winnow/client.h include/winnow/winnow.f90)
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "${f} was not installed under ${prefix}")
+  endif()
+endforeach()
+file(GLOB_RECURSE config ${prefix}/*/winnowConfig.cmake)
+if(NOT config)
+  message(FATAL_ERROR "no winnowConfig.cmake was installed under ${prefix}")
+endif()
+
+# The shared library exports exactly the WINNOW_API functions of client.h
+# (hidden visibility keeps the wire/transport internals out of its ABI).
+if(NM)
+  file(GLOB so ${prefix}/*/libwinnow_client.so)
+  execute_process(COMMAND ${NM} -D --defined-only ${so} OUTPUT_VARIABLE nm_out RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${NM} -D ${so} failed")
+  endif()
+  string(REGEX MATCHALL "[0-9a-fA-F]+ [TDBR] [A-Za-z_][A-Za-z0-9_]*" lines "${nm_out}")
+  set(exported)
+  foreach(line IN LISTS lines)
+    string(REGEX REPLACE "^[0-9a-fA-F]+ [TDBR] " "" name "${line}")
+    if(NOT name MATCHES "^_")
+      list(APPEND exported ${name})
+    endif()
+  endforeach()
+  file(READ ${prefix}/include/winnow/client.h header)
+  string(REGEX MATCHALL "WINNOW_API[^(]* [*]*winnow_[a-z_]+[(]" decls "${header}")
+  set(declared)
+  foreach(d IN LISTS decls)
+    string(REGEX REPLACE ".*(winnow_[a-z_]+)[(]$" "\\1" name "${d}")
+    list(APPEND declared ${name})
+  endforeach()
+  list(SORT exported)
+  list(SORT declared)
+  if(NOT exported STREQUAL declared)
+    message(FATAL_ERROR "libwinnow_client.so exports\n  ${exported}\nbut client.h declares\n  ${declared}")
+  endif()
+endif()
+
+set(generator_args)
+if(GENERATOR)
+  set(generator_args -G ${GENERATOR})
+endif()
+if(C_COMPILER)
+  list(APPEND generator_args -DCMAKE_C_COMPILER=${C_COMPILER})
+endif()
+run(${CMAKE_COMMAND} -S ${SOURCE_DIR} -B ${WORK_DIR}/build ${generator_args} -DCMAKE_PREFIX_PATH=${prefix}
+    -DCMAKE_BUILD_TYPE=Release)
+run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+run(${WORK_DIR}/build/uses_shared)
+run(${WORK_DIR}/build/uses_static)
+message(STATUS "find_package(winnow) against ${prefix}: configured, built and ran")
