@@ -66,8 +66,16 @@ TEST(Cases, HopperDischargeFlows) {
 // The conical hopper given as an STL mesh, shortened to 0.45 s: none of its
 // spheres has crossed the mesh, and the discharge rate between 0.2 and
 // 0.45 s is Beverloo's for a circular orifice, W = C rho_b sqrt(g)
-// (D - k d)^{5/2} with C = 0.58, k = 1.5, rho_b = 0.6 rho_p (Beverloo et al.
-// 1961; Nedderman 1992, ch. 10), within 25% (the constants' spread).
+// (D - k d)^{5/2} with k = 1.5, rho_b = 0.6 rho_p (Beverloo et al. 1961;
+// Nedderman 1992, ch. 10) for a discharge constant C between 0.50 and 0.70.
+// Why that band: the reference is a correlation, and Nedderman gives C =
+// 0.55-0.65 for spheres at these k and rho_b; the window counts about 390
+// spheres, whose count scatters by about 1/sqrt(390) = 5 % (less in a
+// steady discharge, never more), so the band is the literature's widened by
+// 2 of those 5 % on each side (0.55 x 0.9, 0.65 x 1.1, rounded out). As a
+// rate: 14 % below to 21 % above Beverloo at C = 0.58. Measured: C = 0.638
+// (+10 %). A discharge slowed or sped by a quarter (a wall, a friction or
+// a mass error) fails it.
 TEST(Cases, ConicalMeshHopperDischargesAtTheBeverlooRate) {
   const DemCase c = read_dem_case(case_path("conical_hopper"));
   ASSERT_EQ(c.settings.meshes.size(), 1u);
@@ -86,7 +94,12 @@ TEST(Cases, ConicalMeshHopperDischargesAtTheBeverlooRate) {
   std::fclose(csv);
   const double rate = mass / 0.25, rho_b = 0.6 * 2500.0, D = 0.024, d = 0.004;
   const double beverloo = 0.58 * rho_b * std::sqrt(9.81) * std::pow(D - 1.5 * d, 2.5);
-  EXPECT_NEAR(rate, beverloo, 0.25 * beverloo) << "rate " << rate << " kg/s";
+  const double sphere_mass = 2500.0 * M_PI / 6.0 * d * d * d;
+  std::printf("  conical hopper: %.4f kg/s over 0.2-0.45 s (%.0f spheres), Beverloo %.4f kg/s (%+.1f%%; C = %.3f)\n",
+              rate, mass / sphere_mass, beverloo, 100.0 * (rate / beverloo - 1.0), 0.58 * rate / beverloo);
+  const double fitted_c = 0.58 * rate / beverloo;
+  EXPECT_GT(fitted_c, 0.50) << "rate " << rate << " kg/s";
+  EXPECT_LT(fitted_c, 0.70) << "rate " << rate << " kg/s";
   const DemState s = read_checkpoint(o.output_directory + "/checkpoint.wnc");
   EXPECT_GT(s.outlet_count[0], 200);
   const double tan30 = std::tan(30.0 * M_PI / 180.0);

@@ -4,8 +4,20 @@
 // ∇P_c = S_c / ε_c. Averaged over the cells it must equal Ergun's (1952)
 //   -dP/dz = 150 μ (1-ε)² U / (ε³ d²) + 1.75 ρ (1-ε) U² / (ε³ d),
 // U = ε u the superficial velocity, for the bed's mean void fraction ε,
-// within 3%. The beds fill a box periodic on all three axes, so ε is known
-// exactly (1 - N V_p / V_box) and no wall disturbs it.
+// from 0.1 % below to 1 % above it. The beds fill a box periodic on all
+// three axes, so ε is known exactly (1 - N V_p / V_box) and no wall
+// disturbs it.
+//
+// Why one-sided: the cells' void fractions scatter about the mean, and
+// Ergun's terms are convex in ε ((1-ε)²/ε³, (1-ε)/ε³), so the cell average
+// of the gradient exceeds Ergun at the mean ε (Jensen's inequality) by
+// about ½ (f''/f) σ² for a scatter σ of the cells' ε: f''/f ≈ 100 at
+// ε = 0.67, so the RSA bed's measured +0.50 % is a scatter σ ≈ 0.01, and
+// the FCC bed's +0.20 % one smaller still. The excess is never negative
+// (0.1 % below allows for rounding of the sums) and stays under 1 % while
+// σ < 0.014; a wrong factor, a lost particle share or a drag evaluated at
+// the wrong void fraction (the paper's particle void fraction, printed
+// below: +2 % to +6 %) fails it. (The former 3 % let the last through.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -141,7 +153,8 @@ const Gas kGases[] = {{10.0, 1.5e-3, 0.002}, {10.0, 1.5e-3, 0.02}, {1.2, 1.8e-5,
 }  // namespace
 
 // The default coupling (Gidaspow, drag at the host cell's void fraction,
-// conservative particle shares) returns Ergun's gradient within 3%.
+// conservative particle shares) returns Ergun's gradient, from 0.1 % below
+// to 1 % above it (the top of this file says why).
 // Printed beside it, not asserted: the paper's sampling-sphere cells (not
 // conservative: on these cubic cells, 2.5 and 2 diameters wide, their
 // spheres overlap and count some particles twice, measured 0.8-3% high) and
@@ -165,7 +178,8 @@ TEST(FixedBed, SourcesGiveTheErgunPressureGradient) {
                   "with sampling-sphere cells %+.2f%%, with particle void fraction %+.2f%%\n",
                   c.name, eps, g.superficial_velocity, ergun, 100.0 * (measured / ergun - 1.0),
                   100.0 * (with_paper_cells / ergun - 1.0), 100.0 * (with_paper_drag / ergun - 1.0));
-      EXPECT_NEAR(measured / ergun, 1.0, 0.03) << c.name << ", U " << g.superficial_velocity;
+      EXPECT_GT(measured / ergun, 1.0 - 1e-3) << c.name << ", U " << g.superficial_velocity;
+      EXPECT_LT(measured / ergun, 1.0 + 1e-2) << c.name << ", U " << g.superficial_velocity;
     }
   }
 }

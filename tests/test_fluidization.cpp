@@ -4,16 +4,31 @@
 //
 // * Above minimum fluidization (U = 0.7 m/s, about 2 U_mf) the time-averaged
 //   bed pressure drop equals the bed's buoyant weight per area,
-//   W/A = N m_p (1 − ρ_g/ρ_p) g / A, within 3%.
+//   W/A = N m_p (1 − ρ_g/ρ_p) g / A, within 3%. Why 3 %: nothing else
+//   carries the weight (no side walls), so what is left is statistics. The
+//   signal oscillates (the small bed slugs: period about 0.12 s, standard
+//   deviation 12 Pa, 15 % of W/A), and 0.2-0.6 s holds about 3.3 periods:
+//   the mean's standard error, from batch means of 0.1 s (one period
+//   each), is about 2 % of W/A (printed). 3 % is 1.5 standard errors, as
+//   tight as this window allows; the standard error itself is asserted
+//   below 3 % so that a noisier run cannot pass by luck. (Measured: +1.2 %.)
 // * Below it the bed is a packed bed: from its pressure drops at 0.10 and
 //   0.20 m/s, ΔP = a U + b U² (Ergun's form), the velocity at which
 //   ΔP reaches W/A is the bed's minimum fluidization velocity; it lies within
-//   15% of Wen & Yu (1966): Re_mf = sqrt(33.7² + 0.0408 Ar) − 33.7
-//   (verification.md), here U_mf = 0.338 m/s.
+//   5% of Wen & Yu (1966): Re_mf = sqrt(33.7² + 0.0408 Ar) − 33.7
+//   (docs/verification-references.md), here U_mf = 0.338 m/s. Why 5 %: the
+//   packed bed's pressure drops are steady (standard errors under 0.1 %) and
+//   the fit through two points is exact for Ergun's form, which is the drag
+//   law's (Gidaspow's Ergun branch), so the U_mf measured is Ergun's at
+//   this bed's settled packing. Wen & Yu's constants are Ergun's for spheres
+//   at ε_mf ≈ 0.41 (1/ε³ = 14); U_mf ∝ ε³/(1 − ε) moves 9 % per 0.01 of ε.
+//   So 5 % holds the packing within about ±0.005 of that ε and the drag to
+//   5 %. (Measured: +0.4 %. The former 15 % let a third of the drag go.)
 #include <gtest/gtest.h>
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -58,9 +73,17 @@ std::string bed_case(double inlet_velocity, const fs::path& dir) {
   return s.str();
 }
 
-// Runs the bed at `u` to `end_time`; the mean bed pressure drop over
-// [average_from, end_time] from monitors.csv.
-double mean_pressure_drop(double u, double end_time, double average_from, const std::string& name) {
+// The bed pressure drop over [average_from, end_time] from monitors.csv:
+// its mean, and the standard error of that mean from batch means (the
+// window cut into `batches` equal spans, whose means are nearly
+// independent when a span is longer than the signal's correlation time).
+struct PressureDrop {
+  double mean = NAN;
+  double standard_error = NAN;
+};
+
+PressureDrop mean_pressure_drop(double u, double end_time, double average_from, const std::string& name,
+                                int batches = 8) {
   const fs::path dir = fs::temp_directory_path() / ("winnow_fluidization_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -76,18 +99,29 @@ double mean_pressure_drop(double u, double end_time, double average_from, const 
   std::ifstream in(dir / "out" / "monitors.csv");
   std::string line;
   std::getline(in, line);
-  double sum = 0.0;
-  int n = 0;
+  std::vector<double> sum(batches, 0.0);
+  std::vector<int> count(batches, 0);
+  const double span = (end_time - average_from) / batches;
   while (std::getline(in, line)) {
     const double t = std::stod(line);
     const double dp = std::stod(line.substr(line.find(',') + 1));
-    if (t >= average_from - 1e-12) {
-      sum += dp;
-      ++n;
-    }
+    if (t < average_from - 1e-12) continue;
+    const int b = std::min(batches - 1, int((t - average_from) / span));
+    sum[b] += dp;
+    ++count[b];
   }
   fs::remove_all(dir);
-  return n > 0 ? sum / n : NAN;
+  PressureDrop r;
+  std::vector<double> means;
+  for (int b = 0; b < batches; ++b)
+    if (count[b] > 0) means.push_back(sum[b] / count[b]);
+  if (int(means.size()) != batches) return r;
+  double mean = 0.0, var = 0.0;
+  for (double m : means) mean += m / batches;
+  for (double m : means) var += (m - mean) * (m - mean) / (batches - 1);
+  r.mean = mean;
+  r.standard_error = std::sqrt(var / batches);
+  return r;
 }
 
 double weight_per_area() {
@@ -105,22 +139,27 @@ double wen_yu_minimum_fluidization() {
 
 TEST(Fluidization, PressureDropPlateausAtTheBedWeight) {
   const double w = weight_per_area();
-  const double dp = mean_pressure_drop(0.7, 0.6, 0.2, "plateau");
-  std::printf("  U 0.7 m/s: mean bed pressure drop %.2f Pa over 0.2-0.6 s; buoyant weight per area %.2f Pa (%+.2f%%)\n",
-              dp, w, 100.0 * (dp / w - 1.0));
-  EXPECT_NEAR(dp / w, 1.0, 0.03);
+  const PressureDrop dp = mean_pressure_drop(0.7, 0.6, 0.2, "plateau", 4);  // batches of 0.1 s, about one period
+  std::printf("  U 0.7 m/s: mean bed pressure drop %.2f Pa over 0.2-0.6 s (standard error %.2f Pa); buoyant weight per "
+              "area %.2f Pa (%+.2f%%)\n",
+              dp.mean, dp.standard_error, w, 100.0 * (dp.mean / w - 1.0));
+  EXPECT_LT(dp.standard_error / w, 0.03) << "too noisy for the 3 % below to mean anything";
+  EXPECT_NEAR(dp.mean / w, 1.0, 0.03);
 }
 
 TEST(Fluidization, MinimumFluidizationVelocityMatchesWenYu) {
   const double u1 = 0.10, u2 = 0.20;
-  const double dp1 = mean_pressure_drop(u1, 0.35, 0.25, "fixed1"), dp2 = mean_pressure_drop(u2, 0.35, 0.25, "fixed2");
+  const PressureDrop p1 = mean_pressure_drop(u1, 0.35, 0.25, "fixed1"), p2 = mean_pressure_drop(u2, 0.35, 0.25, "fixed2");
+  const double dp1 = p1.mean, dp2 = p2.mean;
   // dp = a u + b u^2 through both points; U_mf where it reaches W/A.
   const double b = (dp2 / u2 - dp1 / u1) / (u2 - u1), a = dp1 / u1 - b * u1;
   const double w = weight_per_area();
   const double umf = b > 0.0 ? (-a + std::sqrt(a * a + 4.0 * b * w)) / (2.0 * b) : w / a;
   const double wen_yu = wen_yu_minimum_fluidization();
-  std::printf("  packed bed: dp %.2f Pa at %.2f m/s, %.2f Pa at %.2f m/s; U_mf %.4f m/s, Wen-Yu %.4f m/s (%+.1f%%)\n",
-              dp1, u1, dp2, u2, umf, wen_yu, 100.0 * (umf / wen_yu - 1.0));
+  std::printf("  packed bed: dp %.2f Pa (standard error %.3f) at %.2f m/s, %.2f Pa (%.3f) at %.2f m/s; U_mf %.4f m/s, "
+              "Wen-Yu %.4f m/s (%+.1f%%)\n",
+              dp1, p1.standard_error, u1, dp2, p2.standard_error, u2, umf, wen_yu, 100.0 * (umf / wen_yu - 1.0));
   EXPECT_LT(dp2, w) << "the bed must still be packed at " << u2 << " m/s";
-  EXPECT_NEAR(umf / wen_yu, 1.0, 0.15);
+  EXPECT_LT(std::max(p1.standard_error / dp1, p2.standard_error / dp2), 1e-3) << "the packed bed is not steady";
+  EXPECT_NEAR(umf / wen_yu, 1.0, 0.05);
 }

@@ -41,6 +41,7 @@ struct CavityResult {
   double u_dev = 0.0, v_dev = 0.0;
   double u_min = 0.0, v_min = 0.0, v_max = 0.0;  // centreline extremes
   int steps = 0;
+  bool steady = false;  // the velocity stopped changing before the step limit
   double seconds_per_step = 0.0;
   int pressure_iterations = 0;
 };
@@ -67,7 +68,10 @@ CavityResult run_cavity(int n, bool multigrid) {
     r.pressure_iterations += st.pressure_iterations;
     if (r.steps % 20 == 0) {
       const std::vector<Vec3> now = s.cell_velocity();
-      if (test::max_abs_difference(now, last) / (20 * settings.time_step) < 1e-6) break;
+      if (test::max_abs_difference(now, last) / (20 * settings.time_step) < 1e-6) {
+        r.steady = true;
+        break;
+      }
       last = now;
     }
   }
@@ -103,8 +107,16 @@ TEST(CfdCavity, Re100MatchesGhia) {
   const CavityResult r = run_cavity(48, true);
   std::printf("cavity Re 100, 48^2: max |u - Ghia| %.4f, max |v - Ghia| %.4f (%d steps, %.2f ms/step, %.1f pressure it/step)\n",
               r.u_dev, r.v_dev, r.steps, 1e3 * r.seconds_per_step, double(r.pressure_iterations) / r.steps);
-  EXPECT_LT(r.u_dev, 0.03);
-  EXPECT_LT(r.v_dev, 0.03);
+  ASSERT_TRUE(r.steady) << "no steady state within " << r.steps << " steps: the comparison would be meaningless";
+  // 0.012 of the lid speed, the sum of two known errors: Ghia's own 129^2
+  // solution sits 0.005-0.009 off the converged one (Re100Resolution below:
+  // the deviation levels off there from 32^2 to 96^2 instead of falling),
+  // and 48^2 carries up to 0.003 of its own (second-order extrapolation of
+  // the extremes below: 0.0014 for u_min, 0.0028 for v_min). Measured: u
+  // 0.0051, v 0.0076. The former 0.03 let an extra 2 % of the lid speed
+  // through; now an extra error above 0.7 % of it fails.
+  EXPECT_LT(r.u_dev, 0.012);
+  EXPECT_LT(r.v_dev, 0.012);
 }
 
 // Grid refinement (measured: 32^2 / 64^2 / 96^2 give u_min -0.2108 / -0.2134
@@ -122,6 +134,7 @@ TEST(CfdCavity, Re100Resolution) {
   for (int k = 0; k < 3; ++k) {
     const int n = sizes[k];
     r[k] = run_cavity(n, true);
+    EXPECT_TRUE(r[k].steady) << n << "^2: no steady state within " << r[k].steps << " steps";
     std::printf("cavity %d^2: max |u - Ghia| %.4f, max |v - Ghia| %.4f, u_min %.4f, v_min %.4f, v_max %.4f (%d steps)\n",
                 n, r[k].u_dev, r[k].v_dev, r[k].u_min, r[k].v_min, r[k].v_max, r[k].steps);
   }

@@ -10,8 +10,19 @@
 // pressure difference across the bed less the hydrostatic rho g dz, must
 // equal Ergun (1952),
 //   dP = L [150 (1-eps)^2 mu U / (eps^3 d^2) + 1.75 (1-eps) rho U^2 / (eps^3 d)],
-// within 5% for U = 0.002, 0.005, 0.01, 0.02 m/s (verification.md lists
-// 23.0 / 57.5 / 115.1 / 230.5 Pa for L = 15.6 mm).
+// within 0.1 % for U = 0.002, 0.005, 0.01, 0.02 m/s (docs/verification-
+// references.md lists 23.0 / 57.5 / 115.1 / 230.5 Pa for L = 15.6 mm).
+//
+// Why 0.1 %: the run goes to a steady state converged to 1e-12, the bed is
+// exactly 12 cells long and the drag is Ergun's own, so what is left is
+// physics Ergun leaves out — the viscous stress where the interstitial
+// speed jumps from U to U/eps within one cell at the bed's two faces, of
+// order 2 mu U (1/eps - 1) / h against Ergun's viscous term: 2.4e-4 of it
+// at these cells, independent of U while viscous drag dominates and less as
+// the inertial term grows. Measured 2.2e-4 (U = 0.002) falling to 1.5e-4
+// (0.02), as that says. 1e-3 is four times the estimate; an error of 0.1 %
+// in the drag, the void-fraction weighting of the pressure gradient or the
+// hydrostatic correction shows (the former 5 % let 25 times that through).
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -100,7 +111,8 @@ TEST(CfdPackedBed, PressureDropMatchesErgun) {
     const double expected = ergun(u);
     std::printf("packed bed U = %.3f m/s: dP %.4f Pa, Ergun %.4f Pa, error %.2e (%d steps, mass imbalance %.1e)\n", u,
                 r.dp, expected, r.dp / expected - 1.0, r.steps, r.mass_imbalance);
-    EXPECT_NEAR(r.dp / expected, 1.0, 0.05);
+    ASSERT_LT(r.steps, 2000) << "no steady state at U = " << u;
+    EXPECT_NEAR(r.dp / expected, 1.0, 1e-3);
     EXPECT_LT(r.mass_imbalance, 1e-7);
   }
 }

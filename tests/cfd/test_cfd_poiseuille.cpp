@@ -32,7 +32,9 @@ double poiseuille_error(const std::vector<double>& yfaces, double* steady_time =
   SolverSettings settings;
   settings.time_step = 0.05;  // the diffusion time H^2 rho / mu is 2
   FlowSolver s(grid, bc, fluid, settings);
-  test::run_to_steady(s, 1e-9, 4000);
+  // The profile is compared only once it has stopped changing.
+  const int steps = test::run_to_steady(s, 1e-9, 4000);
+  EXPECT_LT(steps, 4000) << "no steady state within 4000 steps";
   if (steady_time) *steady_time = s.time();
   const std::vector<Vec3> u = s.cell_velocity();
   const double u_max = kG * kH * kH / (8.0 * kMu);
