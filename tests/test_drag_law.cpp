@@ -139,7 +139,13 @@ TEST(DragLaw, GidaspowCoefficientIsBetaVolumeOverSolidFraction) {
 //     dP/L = n K u / eps = beta U / eps^2,
 // which for the Ergun branch is Ergun's equation term by term. The particles
 // carry the whole drop: n (V_p dP/L + K u) = dP/L.
-TEST(DragLaw, GidaspowReproducesErgunPressureDropOfAPackedBed) {
+// A consistency test (hence its name): Gidaspow's dense branch *is*
+// Ergun's equation written as beta, so this checks the algebra of the
+// per-particle coefficient K = beta V_p / (1 - eps) and of the force split,
+// not a law against an independent reference. Those are the single-sphere
+// limits below (Stokes, Schiller-Naumann, Dallavalle) and, for a bed,
+// Fluidization.MinimumFluidizationVelocityMatchesWenYu's correlation.
+TEST(DragLaw, ConsistencyGidaspowDenseBranchIsErgunsPressureDrop) {
   const double d = 1e-3, rho = 10.0, mu = 1.5e-3, eps = 0.451335, length = 15.6e-3;
   const DragLaw law = law_of(DragLawKind::gidaspow);
   const double vp = volume_of(d), n = (1.0 - eps) / vp;

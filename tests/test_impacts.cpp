@@ -123,8 +123,10 @@ double rebound_restitution(double e_in, bool attractive) {
   return rec.vel.z / v;
 }
 
-// Independent reference: the same damped Hertz law for one degree of freedom,
-// integrated by classical RK4 in dimensionless form (m = k = v0 = 1).
+// The same damped Hertz law for one degree of freedom, integrated by
+// classical RK4 in dimensionless form (m = k = v0 = 1): a re-coding of the
+// law, independent of the DEM's integrator, neighbour list and wall code but
+// not of the law itself, so what it checks is consistency.
 double reference_restitution(double e_in, bool attractive) {
   const double beta = damping_ratio(e_in);
   const double c = -2.0 * std::sqrt(5.0 / 6.0) * beta;
@@ -154,8 +156,13 @@ double reference_restitution(double e_in, bool attractive) {
 // Test 3: restitution sweep. With the default non-attractive normal force the
 // rebound exceeds the input at low e (the clipped tail of the damping force no
 // longer pulls): expected e_out = 0.253/0.397/0.550/0.718/0.902 for
-// e_in = 0.1/0.3/0.5/0.7/0.9. With attraction allowed, e_out = e_in.
-TEST(ChungOoi, Test3RestitutionSweepNonAttractiveMatchesReferenceWithin1Percent) {
+// e_in = 0.1/0.3/0.5/0.7/0.9. A consistency test (hence its name): both the
+// RK4 reference and the tabulated values (docs/verification-references.md)
+// integrate the same law, so they check the DEM's integration of it, not
+// the law. The law is checked against what it is meant to give by the
+// attractive case below (e_out = e_in, the restitution the damping
+// coefficient is chosen for).
+TEST(ChungOoi, ConsistencyTest3RestitutionSweepNonAttractiveMatchesTheLawByRk4) {
   const double e_in[] = {0.1, 0.3, 0.5, 0.7, 0.9, 1.0};
   const double expected[] = {0.253, 0.397, 0.550, 0.718, 0.902, 1.0};
   for (int k = 0; k < 6; ++k) {
