@@ -131,7 +131,7 @@ TEST(DragLaw, GidaspowCoefficientIsBetaVolumeOverSolidFraction) {
   EXPECT_NEAR(newton, 0.75 * 0.44 * 0.9 * 0.1 * 1.2 * 400.0 / 1.2e-3 * std::pow(0.9, -2.65), 1e-12 * newton);
 }
 
-// Packed bed (verification.md): d 1 mm, rho_f 10, mu 1.5e-3, eps 0.451335,
+// Packed bed (docs/verification-references.md): d 1 mm, rho_f 10, mu 1.5e-3, eps 0.451335,
 // L 15.6 mm. The paper's fluid equation is model A (Eq. 2: -eps grad P ...
 // - S_p, S_p from Eq. 7). A fixed bed (v = 0) in steady uniform flow with
 // superficial velocity U, interstitial u = U / eps, n = (1 - eps)/V_p
@@ -205,7 +205,7 @@ TEST(DragLaw, SchillerNaumannTendsToStokes) {
             drag_coefficient(law, 1.0, air_d, air_rho, air_mu, air_slip));
 }
 
-// verification.md: d 100 um, rho_p 3000, rho_f 10, mu 1e-4, buoyancy included.
+// docs/verification-references.md: d 100 um, rho_p 3000, rho_f 10, mu 1e-4, buoyancy included.
 // Schiller-Naumann 0.1373 m/s, Dallavalle / Di Felice at eps = 1 0.1286 m/s.
 // Gidaspow at eps = 1 is Wen-Yu with eps^-2.65 = 1, i.e. Schiller-Naumann.
 // Beetstra's eps -> 1 limit is its own single-sphere fit,

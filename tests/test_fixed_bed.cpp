@@ -145,7 +145,7 @@ std::vector<Case> beds() {
   return {{"random (RSA)", random_bed(10e-3, 0.33, 3), 4}, {"jittered FCC", jittered_fcc_bed(5, 1.104, 4), 4}};
 }
 
-// Ergun's packed-bed test (verification.md): d 1 mm, gas ρ 10 kg/m³,
+// Ergun's packed-bed test (docs/verification-references.md): d 1 mm, gas ρ 10 kg/m³,
 // μ 1.5e-3 Pa s, U 2-20 mm/s (viscous); and air at 0.5 m/s, where the
 // inertial term is a third to a half of the total.
 const Gas kGases[] = {{10.0, 1.5e-3, 0.002}, {10.0, 1.5e-3, 0.02}, {1.2, 1.8e-5, 0.5}};

@@ -36,7 +36,7 @@ FluidState still_fluid(std::size_t cells, double density, double viscosity, Vec3
 
 // A 100 um sphere (rho_p 3000) released in still fluid (rho_f 10, mu 1e-4
 // Pa s, hydrostatic pressure gradient) with the Schiller-Naumann law falls
-// at its terminal velocity 0.1373 m/s (verification.md) within 1%: weight,
+// at its terminal velocity 0.1373 m/s (docs/verification-references.md) within 1%: weight,
 // buoyancy from -V grad P and drag balance.
 TEST(FluidCoupling, SingleSphereReachesItsTerminalVelocity) {
   Scene s;
