@@ -503,6 +503,30 @@ TEST_F(Client, MeshGivesTheInitialVoidFraction) {
   EXPECT_EQ(t0, 0.5);
 }
 
+namespace {
+
+// The fields of step k as the fixture's exchange() sends them.
+Fields fields_of_step(const Case& c, int64_t k) {
+  Fields f;
+  f.step = k;
+  f.density = 1.2;
+  f.dt = 1e-3;
+  f.u = c.u;
+  f.grad_p = c.grad_p;
+  return f;
+}
+
+// The outputs hold the fake server's answer to step k's fields.
+void expect_answer_of_step(const Case& c, const Out& out, int64_t k) {
+  const Answer want = answer_for(fields_of_step(c, k), c.n);
+  EXPECT_EQ(out.eps, want.eps) << "step " << k;
+  EXPECT_EQ(out.source, want.source) << "step " << k;
+  EXPECT_EQ(out.beta, want.beta) << "step " << k;
+  EXPECT_EQ(out.vbar, want.vbar) << "step " << k;
+}
+
+}  // namespace
+
 TEST_F(Client, ThreeExchangesCheckedBothWays) {
   std::vector<Fields> seen;
   FakeServer server([&](Peer& p) {
@@ -518,18 +542,8 @@ TEST_F(Client, ThreeExchangesCheckedBothWays) {
   for (int64_t k = 1; k <= 3; ++k) {
     for (auto& v : c.u) v += 0.5;  // different fields every step
     ASSERT_EQ(exchange(c, out, k), WINNOW_OK) << error();
-    Fields f;
-    f.step = k;
-    f.density = 1.2;
-    f.dt = 1e-3;
-    f.u = c.u;
-    f.grad_p = c.grad_p;
-    Answer want = answer_for(f, c.n);
-    EXPECT_EQ(out.eps, want.eps) << "step " << k;
-    EXPECT_EQ(out.source, want.source) << "step " << k;
-    EXPECT_EQ(out.beta, want.beta) << "step " << k;
-    EXPECT_EQ(out.vbar, want.vbar) << "step " << k;
-    EXPECT_EQ(winnow_server_time(client), want.time);
+    expect_answer_of_step(c, out, k);
+    EXPECT_EQ(winnow_server_time(client), answer_for(fields_of_step(c, k), c.n).time);
   }
   EXPECT_EQ(winnow_close(client), WINNOW_OK) << error();
   server.join();
@@ -584,17 +598,7 @@ TEST_F(Client, ExchangeWithNamedArraysIsThePositionalCall) {
   for (int64_t k = 1; k <= 2; ++k) {
     for (auto& v : c.u) v += 0.25;
     ASSERT_EQ(winnow_exchange_fields(client, k, &in, &results), WINNOW_OK) << error();
-    Fields f;
-    f.step = k;
-    f.density = 1.2;
-    f.dt = 1e-3;
-    f.u = c.u;
-    f.grad_p = c.grad_p;
-    const Answer want = answer_for(f, c.n);
-    EXPECT_EQ(out.eps, want.eps) << "step " << k;
-    EXPECT_EQ(out.source, want.source) << "step " << k;
-    EXPECT_EQ(out.beta, want.beta) << "step " << k;
-    EXPECT_EQ(out.vbar, want.vbar) << "step " << k;
+    expect_answer_of_step(c, out, k);
   }
   EXPECT_EQ(winnow_close(client), WINNOW_OK) << error();
   server.join();
