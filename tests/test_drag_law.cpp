@@ -4,7 +4,11 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <limits>
+#include <set>
+#include <string>
 
 #include "coupling/drag_law.hpp"
 
@@ -67,6 +71,31 @@ TEST(DragLaw, NamesRoundTripThroughTheParser) {
 // eps = 0.9 (Wen-Yu): Re = 0.9 * 1.2 * 1.2e-3 * 1 / 1.8e-5 = 72, 72^0.687 = 18.879,
 //                     C_d = 24/72 (1 + 0.15 * 18.879) = 1.27730, 0.9^-2.65 = 1.32208,
 //                     beta = 0.75 * 1.27730 * 0.9 * 0.1 * 1.2 / 1.2e-3 * 1.32208 = 113.987
+// The case-file reference lists exactly the table's laws (and each has its
+// source), so a law added to the table cannot go undocumented.
+TEST(DragLaw, TableIsWhatTheCaseFileReferenceLists) {
+  std::ifstream doc(std::string(WINNOW_SOURCE_DIR) + "/docs/case-file.md");
+  ASSERT_TRUE(doc.good());
+  std::string line, row;
+  while (std::getline(doc, line))
+    if (line.rfind("| `drag_law` |", 0) == 0) row = line;
+  ASSERT_FALSE(row.empty()) << "docs/case-file.md has no `drag_law` row";
+  const std::size_t from = row.find('|', 2), to = row.find('|', from + 1);  // the second column: the choices
+  const std::string choices = row.substr(from, to - from);
+  std::set<std::string> listed;
+  for (std::size_t at = choices.find('"'); at != std::string::npos; at = choices.find('"', at + 1)) {
+    const std::size_t end = choices.find('"', at + 1);
+    listed.insert(choices.substr(at + 1, end - at - 1));
+    at = end;
+  }
+  std::set<std::string> table;
+  for (int i = 0; i < kDragLawCount; ++i) {
+    table.insert(kDragLawNames[i]);
+    EXPECT_GT(std::strlen(drag_law_source(kAllDragLaws[i])), 10u) << kDragLawNames[i] << " has no source";
+  }
+  EXPECT_EQ(listed, table) << row;
+}
+
 TEST(DragLaw, GidaspowBetaMatchesHandValues) {
   const DragLaw law = law_of(DragLawKind::gidaspow);
   const double dense = gidaspow_beta(law, 0.45, air_d, air_rho, air_mu, air_slip);

@@ -31,19 +31,40 @@ namespace drag_detail {
 constexpr double pi = 3.14159265358979323846;
 }
 
-enum class DragLawKind : int {
-  gidaspow = 0,          // Ergun below the switch, Wen-Yu above (Gidaspow 1994)
-  di_felice = 1,         // Di Felice (1994)
-  beetstra = 2,          // Beetstra, van der Hoef & Kuipers (2007)
-  schiller_naumann = 3,  // single sphere, no void-fraction correction
-};
+// The drag laws, one row each: the name a case file spells (also the
+// DragLawKind), its source, and the function below that gives K at a
+// clipped void fraction, all with the signature
+//   double f(const DragLaw&, double eps, double d, double rho_f, double mu_f, double slip_speed).
+// Adding a law is one such function, with its citation beside it, and one
+// row here: the enum, the names, the parser, drag_coefficient's dispatch,
+// the case reader's list of choices and the tests that run over every law
+// follow from the table (and DragLaw.TableIsWhatTheCaseFileReferenceLists
+// holds docs/case-file.md to it). Rows keep their order: the enum's values
+// are the rows' indices.
+#define WINNOW_DRAG_LAWS(X)                                                                                   \
+  X(gidaspow, "Gidaspow (1994): Ergun (1952) below the switch, Wen & Yu (1966) above", gidaspow_law)         \
+  X(di_felice, "Di Felice (1994), with Dallavalle's (1948) single-sphere drag", di_felice_law)              \
+  X(beetstra, "Beetstra, van der Hoef & Kuipers (2007)", beetstra_law)                                       \
+  X(schiller_naumann, "Schiller & Naumann (1933), a single sphere: no void-fraction correction", schiller_naumann_law)
 
-constexpr int kDragLawCount = 4;
-// Every kind, in the order of the enum (so kAllDragLaws[int(kind)] == kind).
-constexpr DragLawKind kAllDragLaws[kDragLawCount] = {DragLawKind::gidaspow, DragLawKind::di_felice,
-                                                     DragLawKind::beetstra, DragLawKind::schiller_naumann};
-// Names as a case file spells them, indexed like kAllDragLaws.
-constexpr const char* kDragLawNames[kDragLawCount] = {"gidaspow", "di_felice", "beetstra", "schiller_naumann"};
+#define WINNOW_DRAG_LAW_KIND(name, source, function) name,
+enum class DragLawKind : int { WINNOW_DRAG_LAWS(WINNOW_DRAG_LAW_KIND) };
+#undef WINNOW_DRAG_LAW_KIND
+
+#define WINNOW_DRAG_LAW_ONE(name, source, function) +1
+constexpr int kDragLawCount = 0 WINNOW_DRAG_LAWS(WINNOW_DRAG_LAW_ONE);
+#undef WINNOW_DRAG_LAW_ONE
+// Every kind, in the order of the table (so kAllDragLaws[int(kind)] == kind).
+#define WINNOW_DRAG_LAW_ENTRY(name, source, function) DragLawKind::name,
+constexpr DragLawKind kAllDragLaws[kDragLawCount] = {WINNOW_DRAG_LAWS(WINNOW_DRAG_LAW_ENTRY)};
+#undef WINNOW_DRAG_LAW_ENTRY
+// Names as a case file spells them, and their sources, indexed like kAllDragLaws.
+#define WINNOW_DRAG_LAW_NAME(name, source, function) #name,
+constexpr const char* kDragLawNames[kDragLawCount] = {WINNOW_DRAG_LAWS(WINNOW_DRAG_LAW_NAME)};
+#undef WINNOW_DRAG_LAW_NAME
+#define WINNOW_DRAG_LAW_SOURCE(name, source, function) source,
+constexpr const char* kDragLawSources[kDragLawCount] = {WINNOW_DRAG_LAWS(WINNOW_DRAG_LAW_SOURCE)};
+#undef WINNOW_DRAG_LAW_SOURCE
 
 struct DragLaw {
   DragLawKind kind = DragLawKind::gidaspow;
@@ -58,6 +79,11 @@ struct DragLaw {
   double min_void_fraction = 0.3;
   double max_void_fraction = 1.0;
 };
+
+inline const char* drag_law_source(DragLawKind kind) {
+  const int i = static_cast<int>(kind);
+  return i >= 0 && i < kDragLawCount ? kDragLawSources[i] : "unknown";
+}
 
 inline const char* drag_law_name(DragLawKind kind) {
   const int i = static_cast<int>(kind);
@@ -211,21 +237,39 @@ WINNOW_HD_INLINE double schiller_naumann_coefficient(double diameter, double flu
 }
 
 // ---------------------------------------------------------------------------
+// The table's functions: every law with the one signature (eps already
+// clipped); each forwards to its formula above.
+WINNOW_HD_INLINE double gidaspow_law(const DragLaw& law, double eps, double diameter, double fluid_density,
+                                     double fluid_viscosity, double slip_speed) {
+  return gidaspow_coefficient_unclipped(eps, law.switch_void_fraction, diameter, fluid_density, fluid_viscosity,
+                                        slip_speed);
+}
+WINNOW_HD_INLINE double di_felice_law(const DragLaw&, double eps, double diameter, double fluid_density,
+                                      double fluid_viscosity, double slip_speed) {
+  return di_felice_coefficient_unclipped(eps, diameter, fluid_density, fluid_viscosity, slip_speed);
+}
+WINNOW_HD_INLINE double beetstra_law(const DragLaw&, double eps, double diameter, double fluid_density,
+                                     double fluid_viscosity, double slip_speed) {
+  return beetstra_coefficient_unclipped(eps, diameter, fluid_density, fluid_viscosity, slip_speed);
+}
+WINNOW_HD_INLINE double schiller_naumann_law(const DragLaw&, double, double diameter, double fluid_density,
+                                             double fluid_viscosity, double slip_speed) {
+  return schiller_naumann_coefficient(diameter, fluid_density, fluid_viscosity, slip_speed);
+}
+
 // The one entry point: K [kg/s] with F_d = K (u - v). slip_speed = |u - v|
 // (its sign is ignored); void_fraction is clipped to the law's range first.
+// The switch is the table's (WINNOW_DRAG_LAWS), one case a row; the law is
+// the same for every particle of a run, so the branch is predicted.
 WINNOW_HD_INLINE double drag_coefficient(const DragLaw& law, double void_fraction, double diameter,
                                          double fluid_density, double fluid_viscosity, double slip_speed) {
   const double eps = clipped_void_fraction(law, void_fraction);
   switch (law.kind) {
-    case DragLawKind::gidaspow:
-      return gidaspow_coefficient_unclipped(eps, law.switch_void_fraction, diameter, fluid_density,
-                                            fluid_viscosity, slip_speed);
-    case DragLawKind::di_felice:
-      return di_felice_coefficient_unclipped(eps, diameter, fluid_density, fluid_viscosity, slip_speed);
-    case DragLawKind::beetstra:
-      return beetstra_coefficient_unclipped(eps, diameter, fluid_density, fluid_viscosity, slip_speed);
-    case DragLawKind::schiller_naumann:
-      return schiller_naumann_coefficient(diameter, fluid_density, fluid_viscosity, slip_speed);
+#define WINNOW_DRAG_LAW_CASE(name, source, function) \
+  case DragLawKind::name:                            \
+    return function(law, eps, diameter, fluid_density, fluid_viscosity, slip_speed);
+    WINNOW_DRAG_LAWS(WINNOW_DRAG_LAW_CASE)
+#undef WINNOW_DRAG_LAW_CASE
   }
   return 0.0;
 }
