@@ -44,6 +44,9 @@ program prescribed_flow_fortran
   options%client_name = c_loc(name)
   options%timeout_seconds = 120
   rc = winnow_connect(winnow_c_string(address), options, client)
+  ! A main program's allocatables are never freed at its end (they are
+  ! saved): freed here, as a leak checker expects.
+  deallocate(address)
   if (rc /= WINNOW_OK) call fail("connect", rc)
   rc = winnow_send_mesh(client, 0_c_int64_t, int(n, c_int64_t), centres, volumes, time_step, 0d0, void_fraction)
   if (rc /= WINNOW_OK) call fail("mesh", rc)

@@ -1,5 +1,7 @@
 #include "dem/dem_state_view.hpp"
 
+#include "dem/neighbor_list_fields.hpp"
+
 namespace winnow {
 
 DemStateView view_of(const DemState& s) {
@@ -11,19 +13,9 @@ DemStateView view_of(const DemState& s) {
   v.n_walls = s.walls.n_walls;
   v.next_id = s.next_id;
   view_particles(v, s.particles);
-  const NeighborListState& l = s.list;
-  v.pos_at_build = StateArray::of(l.pos_at_build);
-  v.row_start = StateArray::of(l.row_start);
-  v.partner = StateArray::of(l.partner);
-  v.reverse_start = StateArray::of(l.reverse_start);
-  v.reverse_pair = StateArray::of(l.reverse_pair);
-  v.reverse_slot = StateArray::of(l.reverse_slot);
-  v.partner_id = StateArray::of(l.partner_id);
-  v.shear = StateArray::of(l.shear);
-  v.rolling_spring = StateArray::of(l.rolling_spring);
-  v.force_on_j = StateArray::of(l.force_on_j);
-  v.torque_on_j = StateArray::of(l.torque_on_j);
-  v.touching = StateArray::of(l.touching);
+  for_each_list_field(s.list, [&](const char* section, const auto& field, ListFieldLength) {
+    v.list.push_back({section, StateArray::of(field)});
+  });
   v.wall_history = StateArray::of(s.walls.history);
   v.wall_active = StateArray::of(s.walls.active);
   v.mesh_slots = StateArray::of(s.walls.mesh_slots);

@@ -40,8 +40,13 @@ struct DemStateView {
   int n_walls = 0;
   std::int64_t next_id = 0;
   StateArray pos, vel, omega, force, torque, ext_force, ext_torque, radius, mass, material, id;
-  StateArray pos_at_build, row_start, partner, reverse_start, reverse_pair, reverse_slot, partner_id, shear,
-      rolling_spring, force_on_j, torque_on_j, touching;
+  // The neighbour list's fields with their checkpoint sections, in the order
+  // of dem/neighbor_list_fields.hpp's table.
+  struct ListSection {
+    const char* section;
+    StateArray array;
+  };
+  std::vector<ListSection> list;
   StateArray wall_history, wall_active, mesh_slots;
   std::vector<std::int64_t> outlet_count;
   std::vector<double> outlet_mass;

@@ -13,6 +13,7 @@
 #include "core/machine_memory.hpp"
 #include "core/parallel_for.hpp"
 #include "core/permute.hpp"
+#include "dem/neighbor_list_fields.hpp"
 #include "dem/unstable_state.hpp"
 
 namespace winnow {
@@ -303,11 +304,11 @@ struct LevelGrid {
 }  // namespace
 
 bool NeighborList::needs_rebuild(const Particles& p) const {
-  if (!built_ || pos_at_build_.size() != p.size()) return true;
+  if (!built_ || pos_at_build.size() != p.size()) return true;
   if (p.size() == 0) return false;
   // A flag raised by any particle past half the skin (sticky until the
   // next build), read with one 4-byte copy: no reduction per step.
-  const Displacement2 d2{p.pos.data(), pos_at_build_.data(), box_};
+  const Displacement2 d2{p.pos.data(), pos_at_build.data(), box_};
   const double limit = 0.25 * skin_ * skin_;
   int* moved = moved_.data();
   parallel_for(p.size(), [=] WINNOW_HD(std::size_t i) {
@@ -667,7 +668,7 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   touching.resize(m);
   std::uint8_t* t = touching.data();
   parallel_for(m, [=] WINNOW_HD(std::size_t k) { t[k] = 1; });
-  pos_at_build_ = p.pos;
+  pos_at_build = p.pos;
   moved_.clear();
   built_ = true;
   ++rebuilds_;
@@ -678,67 +679,46 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
 NeighborListState NeighborList::save() const {
   NeighborListState s;
   s.rebuilds = rebuilds_;
-  s.pos_at_build = pos_at_build_.to_host();
-  s.row_start = row_start.to_host();
-  s.partner = partner.to_host();
-  s.reverse_start = reverse_start.to_host();
-  s.reverse_pair = reverse_pair.to_host();
-  s.reverse_slot = reverse_slot.to_host();
-  s.partner_id = partner_id.to_host();
-  s.shear = shear.to_host();
-  s.rolling_spring = rolling_spring.to_host();
-  s.force_on_j = force_on_j.to_host();
-  s.torque_on_j = torque_on_j.to_host();
-  s.touching = touching.to_host();
+  for_each_list_field(s, *this, [](const char*, auto& host, const auto& device, ListFieldLength) {
+    host = device.to_host();
+  });
   return s;
 }
 
 void NeighborList::add_to(DemStateView& v) const {
   v.rebuilds = rebuilds_;
-  v.pos_at_build = StateArray::of(pos_at_build_);
-  v.row_start = StateArray::of(row_start);
-  v.partner = StateArray::of(partner);
-  v.reverse_start = StateArray::of(reverse_start);
-  v.reverse_pair = StateArray::of(reverse_pair);
-  v.reverse_slot = StateArray::of(reverse_slot);
-  v.partner_id = StateArray::of(partner_id);
-  v.shear = StateArray::of(shear);
-  v.rolling_spring = StateArray::of(rolling_spring);
-  v.force_on_j = StateArray::of(force_on_j);
-  v.torque_on_j = StateArray::of(torque_on_j);
-  v.touching = StateArray::of(touching);
+  v.list.clear();
+  for_each_list_field(*this, [&](const char* section, const auto& device, ListFieldLength) {
+    v.list.push_back({section, StateArray::of(device)});
+  });
 }
 
 void NeighborList::restore(const NeighborListState& s, std::size_t n) {
   const std::size_t m = s.partner.size();
-  const bool rows_fit = s.row_start.size() == n + 1 && s.reverse_start.size() == n + 1 && s.pos_at_build.size() == n;
-  const bool pairs_fit = s.reverse_pair.size() == m && s.reverse_slot.size() == m && s.partner_id.size() == m &&
-                         s.shear.size() == m && (s.rolling_spring.size() == m || s.rolling_spring.empty()) &&
-                         s.force_on_j.size() == m &&
-                         s.torque_on_j.size() == m && s.touching.size() == m;
-  if (!rows_fit || !pairs_fit) throw std::invalid_argument("neighbour-list state does not match the particle count");
+  bool fits = true;
+  for_each_list_field(s, [&](const char*, const auto& field, ListFieldLength length) {
+    const bool may_be_empty = length == ListFieldLength::optional_pairs && field.empty();
+    fits = fits && (field.size() == list_field_size(length, n, m) || may_be_empty);
+  });
+  if (!fits) throw std::invalid_argument("neighbour-list state does not match the particle count");
   rebuilds_ = s.rebuilds;
-  pos_at_build_.assign(s.pos_at_build);
-  row_start.assign(s.row_start);
-  partner.assign(s.partner);
-  reverse_start.assign(s.reverse_start);
-  reverse_pair.assign(s.reverse_pair);
-  reverse_slot.assign(s.reverse_slot);
-  partner_id.assign(s.partner_id);
-  shear.assign(s.shear);
-  // A checkpoint of a list with rolling springs restored into one without
-  // drops them (nothing reads them); the other way, they start at zero.
-  if (!rolling_springs_) {
-    rolling_spring.resize(0);
-  } else if (s.rolling_spring.size() == m) {
-    rolling_spring.assign(s.rolling_spring);
-  } else {
-    rolling_spring.resize(m);
-    rolling_spring.fill_zero();
-  }
-  force_on_j.assign(s.force_on_j);
-  torque_on_j.assign(s.torque_on_j);
-  touching.assign(s.touching);
+  for_each_list_field(*this, s, [&](const char*, auto& device, const auto& host, ListFieldLength length) {
+    if (length != ListFieldLength::optional_pairs) {
+      device.assign(host);
+      return;
+    }
+    // The rolling springs: a checkpoint of a list that kept them restored
+    // into one that does not drops them (nothing reads them); the other
+    // way, they start at zero.
+    if (!rolling_springs_) {
+      device.resize(0);
+    } else if (host.size() == m) {
+      device.assign(host);
+    } else {
+      device.resize(m);
+      device.fill_zero();
+    }
+  });
   moved_.clear();
   built_ = true;
 }

@@ -84,7 +84,8 @@ class NeighborList {
   // them) are dropped on the way.
   void rebuild(Particles& p, WallContacts& walls, const std::uint8_t* remove = nullptr, std::size_t removed = 0);
 
-  // Copies the list as built (for checkpoints) and puts such a copy back.
+  // Copies the list as built (for checkpoints) and puts such a copy back;
+  // the fields are dem/neighbor_list_fields.hpp's table.
   NeighborListState save() const;
   // The same, as views of the device arrays (DemSystem::state_view).
   void add_to(DemStateView& v) const;
@@ -125,6 +126,8 @@ class NeighborList {
   // 1 while the pair touches; the force_on_j/torque_on_j slots of other
   // pairs are zero.
   DeviceArray<std::uint8_t> touching;
+  // Positions at the last build, from which needs_rebuild() measures.
+  DeviceArray<Vec3> pos_at_build;
 
   // Building blocks of rebuild(); public only because CUDA's extended
   // lambdas may not live in private member functions.
@@ -148,7 +151,6 @@ class NeighborList {
   long rebuilds_ = 0;
   double build_seconds_ = 0.0;
   NeighborLevels levels_;
-  DeviceArray<Vec3> pos_at_build_;
   mutable DeviceFlag moved_;  // some particle moved past half the skin since the build
   DeviceFlag fill_mismatch_;  // the fill pass disagreed with the count pass (never, with exact_math)
   DeviceArray<std::uint64_t> keys_;  // (level, Morton index of the cell) of each particle, sorted

@@ -5,8 +5,10 @@
 #include <cstdio>
 #include <fmt/format.h>
 #include <set>
+#include <type_traits>
 
 #include "core/memory_usage.hpp"
+#include "dem/neighbor_list_fields.hpp"
 #include "formats/atomic_file.hpp"
 #include "formats/section_file.hpp"
 
@@ -74,18 +76,7 @@ void write_checkpoint(const std::string& path, const DemStateView& s, std::FILE*
   w.section("p.mass", s.mass);
   w.section("p.material", s.material);
   w.section("p.id", s.id);
-  w.section("nl.pos_at_build", s.pos_at_build);
-  w.section("nl.row_start", s.row_start);
-  w.section("nl.partner", s.partner);
-  w.section("nl.rev_start", s.reverse_start);
-  w.section("nl.rev_pair", s.reverse_pair);
-  w.section("nl.rev_slot", s.reverse_slot);
-  w.section("nl.partner_id", s.partner_id);
-  w.section("nl.shear", s.shear);
-  w.section("nl.rolling", s.rolling_spring);
-  w.section("nl.force_j", s.force_on_j);
-  w.section("nl.torque_j", s.torque_on_j);
-  w.section("nl.touching", s.touching);
+  for (const DemStateView::ListSection& l : s.list) w.section(l.section, l.array);
   w.section("w.history", s.wall_history);
   w.section("w.active", s.wall_active);
   w.section("w.mesh_slots", s.mesh_slots);
@@ -160,18 +151,9 @@ DemState read_checkpoint(const std::string& path) {
   for (std::size_t len : {p.force.size(), p.torque.size(), p.ext_force.size(), p.ext_torque.size(), p.mass.size()})
     if (len != n) r.fail("the particle sections differ in length");
   NeighborListState& l = s.list;
-  l.pos_at_build = r.get<Vec3>("nl.pos_at_build");
-  l.row_start = r.get<int>("nl.row_start");
-  l.partner = r.get<int>("nl.partner");
-  l.reverse_start = r.get<int>("nl.rev_start");
-  l.reverse_pair = r.get<int>("nl.rev_pair");
-  l.reverse_slot = r.get<int>("nl.rev_slot");
-  l.partner_id = r.get<std::int64_t>("nl.partner_id");
-  l.shear = r.get<Vec3>("nl.shear");
-  l.rolling_spring = r.get<Vec3>("nl.rolling");
-  l.force_on_j = r.get<Vec3>("nl.force_j");
-  l.torque_on_j = r.get<Vec3>("nl.torque_j");
-  l.touching = r.get<std::uint8_t>("nl.touching");
+  for_each_list_field(l, [&](const char* section, auto& field, ListFieldLength) {
+    field = r.get<typename std::decay_t<decltype(field)>::value_type>(section);
+  });
   s.walls.history = r.get<ContactHistory>("w.history");
   s.walls.active = r.get<std::uint64_t>("w.active");
   s.walls.mesh_slots = r.get<MeshContactSlot>("w.mesh_slots");
