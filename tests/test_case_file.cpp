@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "dem/dem_system.hpp"
+#include "dem/material.hpp"
 #include "dem/time_step.hpp"
 #include "drivers/dem_run.hpp"
 #include "formats/case_file.hpp"
@@ -613,4 +614,43 @@ radius = 0.0505
   // The lattice's corner nearest the axis is 0.2121 m from it, the farthest
   // 0.2192 m: all 8 lie outside the 0.0505 m cylinder.
   EXPECT_NE(lines[2].find("8 of 10 particles start outside the cylinder of [[wall]] #3"), std::string::npos) << lines[2];
+}
+
+// [[pair]] normal_model = "linear": the pair's stiffness is read, the
+// automatic step resolves the contact (a fifth of a tenth of pi sqrt(m*/k)
+// of the lightest spheres, here two of the case's 2 mm radius: m* = m/2),
+// a step the user sets longer than a tenth is refused, and the stiffness
+// is neither missing nor given without the model.
+TEST(CaseFile, ReadsLinearSpringDashpotPairs) {
+  const std::string pair = "[[pair]]\nmaterials = [\"glass\", \"glass\"]\nnormal_model = \"linear\"\n"
+                           "normal_stiffness = 5000.0\n";
+  const DemCase c = read_dem_case(write_case(std::string(valid_case) + pair));
+  ASSERT_EQ(c.overrides.size(), 1u);
+  ASSERT_TRUE(c.overrides[0].linear_stiffness.has_value());
+  EXPECT_DOUBLE_EQ(*c.overrides[0].linear_stiffness, 5000.0);
+  const double m = 2500.0 * 4.0 / 3.0 * 3.14159265358979323846 * 8e-9;
+  const double contact = linear_contact_duration(5000.0, 0.5 * m);
+  ASSERT_LT(0.02 * contact, default_rayleigh_fraction * c.rayleigh_time) << "the test needs the linear limit to bind";
+  EXPECT_NEAR(c.settings.time_step, default_rayleigh_fraction * 0.1 * contact, 1e-12 * contact);
+  const std::vector<PairProperties> table = pair_table(c.materials, c.overrides);
+  EXPECT_EQ(table[0].normal_model, NormalModel::linear);
+  EXPECT_DOUBLE_EQ(table[0].normal_stiffness, 5000.0);
+  EXPECT_DOUBLE_EQ(table[0].tangential_stiffness, 5000.0 * 2.0 / 7.0);
+
+  const std::string too_long = error_of(replace(std::string(valid_case) + pair, "end_time = 0.01",
+                                                fmt::format("end_time = 0.01\ntime_step = {:g}", 0.2 * contact)));
+  EXPECT_NE(too_long.find("[simulation] time_step"), std::string::npos) << too_long;
+  EXPECT_NE(too_long.find("more than a tenth of the shortest linear contact"), std::string::npos) << too_long;
+  EXPECT_NE(too_long.find("[[pair]] #1"), std::string::npos) << too_long;
+
+  const std::string missing = error_of(std::string(valid_case) + replace(pair, "normal_stiffness = 5000.0\n", ""));
+  EXPECT_NE(missing.find("normal_model"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("needs normal_stiffness"), std::string::npos) << missing;
+  const std::string stray = error_of(std::string(valid_case) + replace(pair, "normal_model = \"linear\"\n", ""));
+  EXPECT_NE(stray.find("normal_stiffness"), std::string::npos) << stray;
+  EXPECT_NE(stray.find("is the linear model's"), std::string::npos) << stray;
+  const std::string bad = error_of(std::string(valid_case) + replace(pair, "\"linear\"", "\"hooke\""));
+  EXPECT_NE(bad.find("normal_model"), std::string::npos) << bad;
+  EXPECT_NE(error_of(std::string(valid_case) + replace(pair, "5000.0", "-1.0")).find("normal_stiffness"),
+            std::string::npos);
 }

@@ -42,7 +42,7 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
       const ContactGeometry g = pair_geometry(n, rsum - dist, v.vel[i], v.vel[j], v.omega[i], v.omega[j], ri,
                                               v.radius[j], v.mass[i], v.mass[j]);
       ContactHistory h{shear[k], rolling_spring ? rolling[k] : Vec3{}};
-      const ContactForce f = hertz_mindlin(g, props_i[v.material[j]], c.settings, c.dt, h);
+      const ContactForce f = contact_force(g, props_i[v.material[j]], c.settings, c.dt, h);
       shear[k] = h.shear;
       if (rolling_spring) rolling[k] = h.rolling_torque;
       // F_t acts at i's contact point -R_i n and, reversed, at j's +R_j n:
@@ -95,7 +95,7 @@ void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& c
                                               wall_surface_velocity(wall, at), wall_angular_velocity(wall));
       const PairProperties& props =
           c.pair_table[std::size_t(v.material[i]) * c.n_materials + c.walls[w].material];
-      const ContactForce cf = hertz_mindlin(g, props, c.settings, c.dt, h);
+      const ContactForce cf = contact_force(g, props, c.settings, c.dt, h);
       f += cf.normal_force + cf.tangential_force;
       t += ri * -cross(nrm, cf.tangential_force) + cf.rolling_torque;
     }

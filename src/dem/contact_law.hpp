@@ -1,6 +1,6 @@
 #pragma once
-// Hertz–Mindlin contact law with Coulomb-limited tangential history and
-// rolling resistance, for particle–particle and particle–wall contacts alike
+// Hertz–Mindlin contact law (and the linear spring-dashpot beside it) with
+// Coulomb-limited tangential history and rolling resistance, for particle–particle and particle–wall contacts alike
 // (a wall is a partner of infinite radius and mass). Plain inline functions:
 // kernels on both back ends call them, and so can host code and tests.
 //
@@ -145,9 +145,49 @@ WINNOW_HD_INLINE ContactForce hertz_mindlin(const ContactGeometry& g, const Pair
   return out;
 }
 
+// Linear spring-dashpot (Cundall & Strack 1979; the model of Amritkar et
+// al. 2014 that He et al. 2020 compare with), same tangential history and
+// rolling resistance as above:
+//   F_n = k_n d - g_n v_n,  F_t = -k_t xi - g_t v_t,  g = -2 beta sqrt(k m*),
+// k_n given per pair, k_t = 2/7 k_n (PairProperties). With attraction
+// allowed the rebound restitution is exactly e and the contact lasts
+// pi / omega_d, omega_d = sqrt(k_n/m* - (g_n / 2m*)^2).
+WINNOW_HD_INLINE ContactForce linear_spring_dashpot(const ContactGeometry& g, const PairProperties& p,
+                                                    const ContactSettings& s, double dt, ContactHistory& h) {
+  const double root = sqrt(g.m_eff);
+  const double gn = p.normal_damping_factor * root;
+  const double gt = p.tangential_damping_factor * root;
+  const double vn = dot(g.contact_velocity, g.normal);
+  const Vec3 vt = g.contact_velocity - vn * g.normal;
+  double fn = p.normal_stiffness * g.overlap - gn * vn;
+  if (!s.allow_attraction && fn < 0.0) fn = 0.0;
+
+  ContactForce out;
+  out.normal_magnitude = fn;
+  out.normal_force = fn * g.normal;
+  out.tangential_force = tangential_force(g, p, p.tangential_stiffness, gt, fn, vt, dt, h.shear);
+  out.rolling_torque = rolling_torque(g, p, s, p.normal_stiffness, fn, dt, h.rolling_torque);
+  return out;
+}
+
+// The pair's normal law (PairProperties::normal_model). A case's pairs
+// mostly share one, so the branch is predicted; the settled-bed benchmark
+// measures what it costs (docs/performance.md).
+WINNOW_HD_INLINE ContactForce contact_force(const ContactGeometry& g, const PairProperties& p,
+                                            const ContactSettings& s, double dt, ContactHistory& h) {
+  if (p.normal_model == NormalModel::linear) return linear_spring_dashpot(g, p, s, dt, h);
+  return hertz_mindlin(g, p, s, dt, h);
+}
+
 // Elastic energy stored in a Hertz contact: (8/15) E* sqrt(R*) d^(5/2).
 WINNOW_HD_INLINE double hertz_elastic_energy(double e_star, double r_eff, double overlap) {
   return (8.0 / 15.0) * e_star * sqrt(r_eff) * overlap * overlap * sqrt(overlap);
+}
+
+// Elastic energy of a contact of either law: Hertz's, or k_n d^2 / 2.
+WINNOW_HD_INLINE double contact_elastic_energy(const PairProperties& p, double r_eff, double overlap) {
+  if (p.normal_model == NormalModel::linear) return 0.5 * p.normal_stiffness * overlap * overlap;
+  return hertz_elastic_energy(p.e_star, r_eff, overlap);
 }
 
 }  // namespace winnow

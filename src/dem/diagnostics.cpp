@@ -44,7 +44,7 @@ struct ParticleDiagnostics {
       const double overlap = r + rj - norm(c.periodic.minimum_image(v.pos[i] - v.pos[j]));
       if (overlap <= 0.0) continue;
       ++d.particle_contacts;
-      d.elastic_energy += hertz_elastic_energy(props[v.material[j]].e_star, r * rj / (r + rj), overlap);
+      d.elastic_energy += contact_elastic_energy(props[v.material[j]], r * rj / (r + rj), overlap);
       d.max_overlap_ratio = fmax(d.max_overlap_ratio, overlap / (2.0 * fmin(r, rj)));
     }
     for (int w = 0; w < c.wall_contacts.n_walls; ++w) {
@@ -52,7 +52,7 @@ struct ParticleDiagnostics {
       double overlap;
       if (!wall_contact(c.walls[w], v.pos[i], r, n, overlap)) continue;
       ++d.wall_contacts;
-      d.elastic_energy += hertz_elastic_energy(props[c.walls[w].material].e_star, r, overlap);
+      d.elastic_energy += contact_elastic_energy(props[c.walls[w].material], r, overlap);
       d.max_overlap_ratio = fmax(d.max_overlap_ratio, overlap / (2.0 * r));
     }
     return d;

@@ -38,12 +38,31 @@ PairProperties combine(const Material& a, const Material& b, const std::vector<P
     if (o.restitution) p.restitution = *o.restitution;
     if (o.friction) p.friction = *o.friction;
     if (o.rolling_friction) p.rolling_friction = *o.rolling_friction;
+    if (o.linear_stiffness) {
+      p.normal_model = NormalModel::linear;
+      p.normal_stiffness = *o.linear_stiffness;
+    }
   }
   p.beta = damping_ratio(p.restitution);
+  if (p.normal_model == NormalModel::linear) {
+    // A damped linear oscillator of damping ratio zeta = -beta rebounds at
+    // exactly e: gamma = 2 zeta sqrt(k m*). k_t = 2/7 k_n gives the normal
+    // and tangential oscillations of a sphere the same period (Schafer,
+    // Dippel & Wolf 1996, J. Phys. I France 6:5).
+    p.tangential_stiffness = 2.0 / 7.0 * p.normal_stiffness;
+    p.normal_damping_factor = -2.0 * p.beta * std::sqrt(p.normal_stiffness);
+    p.tangential_damping_factor = -2.0 * p.beta * std::sqrt(p.tangential_stiffness);
+    return p;
+  }
   const double c = -2.0 * std::sqrt(5.0 / 6.0) * p.beta;
   p.normal_damping_factor = c * std::sqrt(2.0 * p.e_star);
   p.tangential_damping_factor = c * std::sqrt(8.0 * p.g_star);
   return p;
+}
+
+double linear_contact_duration(double stiffness, double m_eff) {
+  const double pi = 3.14159265358979323846;
+  return pi * std::sqrt(m_eff / stiffness);
 }
 
 std::vector<PairProperties> pair_table(const std::vector<Material>& materials,

@@ -23,6 +23,8 @@ struct Material {
 struct PairOverride {
   int material_a = 0, material_b = 0;
   std::optional<double> restitution, friction, rolling_friction;
+  // The linear spring-dashpot for this pair, with its normal stiffness (N/m).
+  std::optional<double> linear_stiffness;
 };
 
 // Hertz–Mindlin effective moduli (Johnson 1985; as in LIGGGHTS/EDEM):
@@ -31,6 +33,10 @@ double effective_young_modulus(const Material& a, const Material& b);
 double effective_shear_modulus(const Material& a, const Material& b);
 // beta = ln e / sqrt(ln^2 e + pi^2) (Tsuji et al. 1992 damping ratio), -1 at e = 0.
 double damping_ratio(double restitution);
+// Contact duration of an undamped linear spring of `stiffness` between
+// bodies of effective mass m_eff, pi sqrt(m*/k): the shortest a damped one
+// lasts (damping lengthens it to pi / omega_d).
+double linear_contact_duration(double stiffness, double m_eff);
 
 // Combines two materials: moduli as above; restitution, sliding and rolling
 // friction as the arithmetic mean (identical for equal materials), then any

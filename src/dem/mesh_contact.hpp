@@ -138,7 +138,7 @@ WINNOW_HD_INLINE void add_mesh_contacts(const MeshWallsView& mv, MeshContactSlot
       if (s >= 0) taken |= 1u << s;
       const ContactGeometry g = wall_geometry(n, p.radius - dist, p.vel, p.omega, p.radius, p.mass,
                                               rigid_velocity(mesh.velocity, mesh.omega, mesh.pose.pivot, at), mesh.omega);
-      const ContactForce cf = hertz_mindlin(g, p.props[mesh.material], settings, dt, h);
+      const ContactForce cf = contact_force(g, p.props[mesh.material], settings, dt, h);
       f += cf.normal_force + cf.tangential_force;
       t += p.radius * -cross(n, cf.tangential_force) + cf.rolling_torque;
       slots[used++] = MeshContactSlot{m, cand[c].triangle, n, h};

@@ -76,6 +76,15 @@ void read_pairs(TableReader& top, DemCase& c, const MaterialIndex& index) {
     if (r.has("restitution")) o.restitution = r.number("restitution", std::nullopt, in_range(0.0, 1.0));
     if (r.has("friction")) o.friction = r.number("friction", std::nullopt, non_negative());
     if (r.has("rolling_friction")) o.rolling_friction = r.number("rolling_friction", std::nullopt, non_negative());
+    const std::string model = r.choice("normal_model", {"hertz", "linear"}, std::string("hertz"));
+    if (model == "linear") {
+      if (!r.has("normal_stiffness"))
+        r.fail("normal_model", "\"linear\" needs normal_stiffness, the spring's stiffness in N/m");
+      o.linear_stiffness = r.number("normal_stiffness", std::nullopt, positive());
+    } else if (r.has("normal_stiffness")) {
+      r.fail("normal_stiffness", "is the linear model's: set normal_model = \"linear\" too, or remove it "
+                                 "(Hertz takes its stiffness from the materials' moduli)");
+    }
     r.finish();
     c.overrides.push_back(o);
   }
@@ -571,6 +580,57 @@ void read_link(TableReader& top, DemCase& c) {
 
 }  // namespace
 
+// The shortest undamped contact of a linear [[pair]], pi sqrt(m*/k_n),
+// over the lightest spheres of its materials (a wall's material meets a
+// sphere of the other: m* = its mass); 0 if no pair is linear. `which` is
+// the [[pair]]'s number (1-based).
+static double shortest_linear_contact(const DemCase& c, int& which) {
+  const std::size_t nm = c.materials.size();
+  std::vector<double> lightest(nm, 0.0);  // 0: no sphere of that material
+  auto note = [&](int material, double radius) {
+    const double m = c.materials[std::size_t(material)].density * 4.0 / 3.0 * M_PI * radius * radius * radius;
+    double& l = lightest[std::size_t(material)];
+    if (l == 0.0 || m < l) l = m;
+  };
+  for (std::size_t i = 0; i < c.particles.size(); ++i) note(c.particles.material[i], c.particles.radius[i]);
+  for (const InsertionSpec& ins : c.settings.insertions) note(ins.material, ins.size.min_radius());
+  double shortest = 0.0;
+  for (std::size_t k = 0; k < c.overrides.size(); ++k) {
+    const PairOverride& o = c.overrides[k];
+    if (!o.linear_stiffness) continue;
+    const double a = lightest[std::size_t(o.material_a)], b = lightest[std::size_t(o.material_b)];
+    const double m_eff = a > 0.0 && b > 0.0 ? a * b / (a + b) : std::fmax(a, b);
+    if (m_eff <= 0.0) continue;
+    const double t = linear_contact_duration(*o.linear_stiffness, m_eff);
+    if (shortest == 0.0 || t < shortest) {
+      shortest = t;
+      which = int(k) + 1;
+    }
+  }
+  return shortest;
+}
+
+// With linear pairs the step must also resolve their contact: at most a
+// tenth of the shortest (Velocity Verlet then follows the oscillation to
+// (omega dt)^2 / 24 < 0.5 %); the automatic step is `fraction` of that
+// tenth, as it is of the Rayleigh time.
+static void limit_step_by_linear_contacts(const toml::table& root, DemCase& c, double user_dt, double fraction) {
+  int which = 0;
+  const double contact = shortest_linear_contact(c, which);
+  if (contact <= 0.0) return;
+  const double limit = 0.1 * contact;
+  if (user_dt <= 0.0) {
+    c.settings.time_step = std::fmin(c.settings.time_step, fraction * limit);
+    return;
+  }
+  if (user_dt <= limit) return;
+  const auto& b = root["simulation"]["time_step"].node()->source().begin;
+  throw CaseError(fmt::format("{}:{}:{}: [simulation] time_step: {:g} s is more than a tenth of the shortest linear "
+                              "contact, pi sqrt(m*/k_n) = {:.3g} s ([[pair]] #{}): the contact would last fewer than "
+                              "10 steps. Use a time_step of at most {:.3g} s, or a smaller normal_stiffness",
+                              c.file, b.line, b.column, user_dt, contact, which, limit));
+}
+
 // A run of no step, or of more than any run could finish, is refused before
 // it starts, naming the key that sets the step, or what sets the automatic
 // one.
@@ -636,6 +696,7 @@ DemCase read_dem_case(const std::string& path) {
     const auto& b = n->source().begin;
     throw CaseError(fmt::format("{}:{}:{}: [simulation] time_step: {}", path, b.line, b.column, e.what()));
   }
+  limit_step_by_linear_contacts(root, c, user_dt, fraction);
   check_step_count(root, c, user_dt, fraction);
   return c;
 }
