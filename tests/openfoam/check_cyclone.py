@@ -19,7 +19,12 @@ DEM sub-steps each 6 times), and checks with numbers:
   4. Every void fraction at the end lies in (0, 1], none NaN.
   5. A positive inlet-outlet pressure drop (monitors.csv) over the last
      half of the run, and below 10 x the Shepherd-Lapple estimate 1,920 Pa
-     (nothing blew up).
+     (nothing blew up). Only a sanity bound, on purpose: 60 steps (3 ms)
+     are the gas's start-up, where the drop is still rising (measured
+     198-311 Pa over the last half, against the steady k-epsilon drop of
+     about 670 Pa in cases/cyclone/README.md), so no correlation applies
+     yet; the steady drop against Shepherd-Lapple is the validation
+     report's (issue 19), not this test's.
   6. Gas volume balance: the superficial flow out minus in (sum of alphaPhi
      on the patches, function objects superficialFlowIn/Out) integrated over
      the run equals the growth of the solid volume in the cells (the solids
