@@ -118,11 +118,11 @@ void pressure_gradient(const CellFieldInputs& in, Vec3* out) {
 
 StepDiagnostics diagnose(const CellFieldInputs& in, ChunkSums& sums) {
   const Box cb = in.g.cells;
-  const Chunking ch(cb);
+  const Chunking ch = line_chunks(cb);
   const std::size_t m0 = std::size_t(cb.m[0]);
   sums.prepare(ch.chunks);
   double* slot = sums.slots();
-  parallel_for_items(ch.chunks, ch.lines_per_chunk * m0, [=] WINNOW_HD(std::size_t k) {
+  parallel_for_items(ch.chunks, ch.items_per_chunk * m0, [=] WINNOW_HD(std::size_t k) {
     double worst = 0.0, scale = 0.0, courant = 0.0, bad = 0.0;
     for (std::size_t c = ch.first(k) * m0; c < ch.last(k) * m0; ++c) {
       int ijk[3];

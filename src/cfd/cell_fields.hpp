@@ -2,8 +2,8 @@
 // Cell-centred fields for the DEM side and the per-step diagnostics
 // (docs/cfd.md "Fields for the DEM").
 #include "cfd/pressure.hpp"
-#include "cfd/reduction.hpp"
 #include "cfd/staggered.hpp"
+#include "core/chunked_sums.hpp"
 #include "core/mat3.hpp"
 #include "core/vec3.hpp"
 

@@ -17,13 +17,16 @@
 #include "core/mat3.hpp"
 #include "core/vec3.hpp"
 
+namespace winnow {
+class ChunkSums;  // core/chunked_sums.hpp
+}  // namespace winnow
+
 namespace winnow::cfd {
 
 class Mesh;
 class Stencil;
 class Preconditioner;
 struct KrylovWorkspace;
-class ChunkSums;
 struct MomentumScratch;
 
 class FlowSolver {

@@ -1,5 +1,5 @@
 // Conjugate gradients and BiCGStab on seven-point systems; all loops go
-// through parallel_for, all sums through fixed chunks (cfd/reduction.hpp).
+// through parallel_for, all sums through fixed chunks (core/chunked_sums.hpp).
 #include "cfd/krylov.hpp"
 
 #include <cmath>
@@ -24,10 +24,10 @@ void residual(const StencilView a, const double* b, const double* x, double* r) 
 
 // q = A p; returns w . q (w = p for CG, r0 for BiCGStab).
 double apply_dot(const StencilView a, const double* p, double* q, const double* w, ChunkSums& sums) {
-  const Chunking ch(a.box);
+  const Chunking ch = line_chunks(a.box);
   sums.prepare(ch.chunks);
   double* slot = sums.slots();
-  parallel_for_items(ch.chunks, ch.lines_per_chunk * std::size_t(a.box.m[0]), [=] WINNOW_HD(std::size_t c) {
+  parallel_for_items(ch.chunks, ch.items_per_chunk * std::size_t(a.box.m[0]), [=] WINNOW_HD(std::size_t c) {
     double s = 0.0;
     for (std::size_t line = ch.first(c); line < ch.last(c); ++line) {
       const LineNeighbours n = line_neighbours(a.box, line);
@@ -47,11 +47,11 @@ double apply_dot(const StencilView a, const double* p, double* q, const double* 
 // x += alpha p; r -= alpha q; returns r . r.
 double update_cg(const Box& box, double alpha, const double* p, const double* q, double* x, double* r,
                  ChunkSums& sums) {
-  const Chunking ch(box);
+  const Chunking ch = line_chunks(box);
   const std::size_t m0 = std::size_t(box.m[0]);
   sums.prepare(ch.chunks);
   double* slot = sums.slots();
-  parallel_for_items(ch.chunks, ch.lines_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
+  parallel_for_items(ch.chunks, ch.items_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
     double s = 0.0;
     for (std::size_t i = ch.first(c) * m0; i < ch.last(c) * m0; ++i) {
       x[i] += alpha * p[i];
@@ -90,11 +90,11 @@ void jacobi(std::size_t n, const double* diag, const double* x, double* y) {
 }  // namespace
 
 double dot(const Box& box, const double* a, const double* b, ChunkSums& sums) {
-  const Chunking ch(box);
+  const Chunking ch = line_chunks(box);
   const std::size_t m0 = std::size_t(box.m[0]);
   sums.prepare(ch.chunks);
   double* slot = sums.slots();
-  parallel_for_items(ch.chunks, ch.lines_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
+  parallel_for_items(ch.chunks, ch.items_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
     double s = 0.0;
     for (std::size_t i = ch.first(c) * m0; i < ch.last(c) * m0; ++i) s += a[i] * b[i];
     slot[c * ChunkSums::kMaxSums] = s;
@@ -105,11 +105,11 @@ double dot(const Box& box, const double* a, const double* b, ChunkSums& sums) {
 }
 
 double mean(const Box& box, const double* a, ChunkSums& sums) {
-  const Chunking ch(box);
+  const Chunking ch = line_chunks(box);
   const std::size_t m0 = std::size_t(box.m[0]);
   sums.prepare(ch.chunks);
   double* slot = sums.slots();
-  parallel_for_items(ch.chunks, ch.lines_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
+  parallel_for_items(ch.chunks, ch.items_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
     double s = 0.0;
     for (std::size_t i = ch.first(c) * m0; i < ch.last(c) * m0; ++i) s += a[i];
     slot[c * ChunkSums::kMaxSums] = s;

@@ -2,12 +2,12 @@
 // Krylov solvers for seven-point systems (cfd/stencil.hpp): conjugate
 // gradients for the symmetric pressure equation, BiCGStab for the momentum
 // predictor (upwind convection makes it non-symmetric). Every dot product is
-// a fixed-partition chunk sum (cfd/reduction.hpp), so iterates do not depend
+// a fixed-partition chunk sum (core/chunked_sums.hpp), so iterates do not depend
 // on the thread count.
 #include <memory>
 
-#include "cfd/reduction.hpp"
 #include "cfd/stencil.hpp"
+#include "core/chunked_sums.hpp"
 #include "core/device_array.hpp"
 
 namespace winnow::cfd {

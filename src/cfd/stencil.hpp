@@ -13,6 +13,7 @@
 // neighbour. Four arrays instead of seven to stream through per sweep.
 #include <cstddef>
 
+#include "core/chunked_sums.hpp"
 #include "core/device_array.hpp"
 #include "core/hd.hpp"
 
@@ -28,6 +29,13 @@ struct Box {
     return std::size_t(i) + std::size_t(m[0]) * (std::size_t(j) + std::size_t(m[1]) * std::size_t(k));
   }
 };
+
+// The CFD's deterministic sums (core/chunked_sums.hpp) walk whole x-lines:
+// a box's lines in chunks of about kChunkCells cells.
+constexpr std::size_t kChunkCells = 512;
+inline Chunking line_chunks(const Box& box) {
+  return Chunking(box.lines(), box.m[0] > 0 ? kChunkCells / std::size_t(box.m[0]) : 1);
+}
 
 // Kernel-side view: raw pointers, copied into kernels by value.
 struct StencilView {

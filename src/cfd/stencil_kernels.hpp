@@ -3,8 +3,8 @@
 // only from files listed in winnow_kernel_sources).
 #include <cstddef>
 
-#include "cfd/reduction.hpp"
 #include "cfd/stencil.hpp"
+#include "core/chunked_sums.hpp"
 #include "core/hd.hpp"
 #include "core/parallel_for.hpp"
 

@@ -1,40 +1,36 @@
 #pragma once
-// Deterministic reductions for the Krylov solvers: the fixed partition and
-// the per-chunk slots (kernels that fill the slots live in the .cpp files).
+// Deterministic sums: a fixed partition of the items into chunks, each
+// summed in index order into its own slot by one writer (no atomics), the
+// host adding the slots in chunk order. The partition depends on the data
+// alone, never on the thread count, the machine's core count or the
+// process's CPU affinity, so every sum -- hence every Krylov iterate of the
+// CFD -- is the same bits on any number of threads and any machine.
 //
-// Thrust's OpenMP reduce (core/algorithms.hpp transform_reduce_index) splits
-// the range into omp_get_num_procs() intervals: its floating-point sums do not
-// change with OMP_NUM_THREADS, but do with the machine's core count or the
-// process's CPU affinity, and CUB on the GPU adds in yet another order. Here
-// the partition is fixed by the box alone: chunks of whole x-lines, about
-// kChunkCells cells each. Each chunk sums its cells in index order into its
-// own slot (one writer per slot, no atomics) and the host adds the slots in
-// chunk order. So dot products, hence every Krylov iterate, are the same bits
-// on any number of threads, on any machine.
+// (Thrust's OpenMP reduce, core/algorithms.hpp transform_reduce_index,
+// splits the range into omp_get_num_procs() intervals: its sums do not change
+// with OMP_NUM_THREADS but do with the machine, and CUB on the GPU adds in
+// yet another order. Use these where the bits must not move.)
 #include <cstddef>
 #include <vector>
 
-#include "cfd/stencil.hpp"
 #include "core/device_array.hpp"
+#include "core/hd.hpp"
 
-namespace winnow::cfd {
+namespace winnow {
 
-constexpr std::size_t kChunkCells = 512;
-
-// Lines of a box grouped into chunks; a kernel gets a chunk number and
-// walks lines [first, last).
+// `items` in chunks of `items_per_chunk` (the last may be short); a kernel
+// gets a chunk number and walks items [first, last).
 struct Chunking {
-  std::size_t lines_per_chunk = 1, lines = 0, chunks = 0;
-  explicit Chunking(const Box& box) {
-    lines = box.lines();
-    const std::size_t per = box.m[0] > 0 ? kChunkCells / std::size_t(box.m[0]) : 1;
-    lines_per_chunk = per > 0 ? per : 1;
-    chunks = (lines + lines_per_chunk - 1) / lines_per_chunk;
+  std::size_t items_per_chunk = 1, items = 0, chunks = 0;
+  Chunking(std::size_t item_count, std::size_t per_chunk) {
+    items = item_count;
+    items_per_chunk = per_chunk > 0 ? per_chunk : 1;
+    chunks = (items + items_per_chunk - 1) / items_per_chunk;
   }
-  WINNOW_HD std::size_t first(std::size_t c) const { return c * lines_per_chunk; }
+  WINNOW_HD std::size_t first(std::size_t c) const { return c * items_per_chunk; }
   WINNOW_HD std::size_t last(std::size_t c) const {
-    const std::size_t e = (c + 1) * lines_per_chunk;
-    return e < lines ? e : lines;
+    const std::size_t e = (c + 1) * items_per_chunk;
+    return e < items ? e : items;
   }
 };
 
@@ -79,4 +75,4 @@ class ChunkSums {
   std::size_t chunks_ = 0;
 };
 
-}  // namespace winnow::cfd
+}  // namespace winnow
