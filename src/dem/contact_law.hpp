@@ -121,17 +121,13 @@ WINNOW_HD_INLINE Vec3 rolling_torque(const ContactGeometry& g, const PairPropert
   return Vec3{};
 }
 
-// Forces of one touching contact (overlap > 0); updates the history springs.
-WINNOW_HD_INLINE ContactForce hertz_mindlin(const ContactGeometry& g, const PairProperties& p,
-                                            const ContactSettings& s, double dt, ContactHistory& h) {
-  const double sqrt_rd = sqrt(g.r_eff * g.overlap);
-  const double kn = (4.0 / 3.0) * p.e_star * sqrt_rd;  // secant: F_el = kn * overlap
-  const double st = 8.0 * p.g_star * sqrt_rd;
-  // g_n = -2 sqrt(5/6) beta sqrt(S_n m*) with S_n = 2 E* sqrt(R* d); likewise g_t.
-  const double root = sqrt(g.m_eff * sqrt_rd);
-  const double gn = p.normal_damping_factor * root;
-  const double gt = p.tangential_damping_factor * root;
-
+// What both normal laws share, given their normal stiffness (secant: F_el
+// = kn overlap), tangential stiffness and dashpots: the normal force (clipped
+// at zero unless attraction is allowed), the tangential history and the
+// rolling resistance. Updates the history springs.
+WINNOW_HD_INLINE ContactForce spring_dashpot_contact(const ContactGeometry& g, const PairProperties& p,
+                                                     const ContactSettings& s, double dt, ContactHistory& h,
+                                                     double kn, double kt, double gn, double gt) {
   const double vn = dot(g.contact_velocity, g.normal);
   const Vec3 vt = g.contact_velocity - vn * g.normal;
   double fn = kn * g.overlap - gn * vn;
@@ -140,9 +136,21 @@ WINNOW_HD_INLINE ContactForce hertz_mindlin(const ContactGeometry& g, const Pair
   ContactForce out;
   out.normal_magnitude = fn;
   out.normal_force = fn * g.normal;
-  out.tangential_force = tangential_force(g, p, st, gt, fn, vt, dt, h.shear);
+  out.tangential_force = tangential_force(g, p, kt, gt, fn, vt, dt, h.shear);
   out.rolling_torque = rolling_torque(g, p, s, kn, fn, dt, h.rolling_torque);
   return out;
+}
+
+// Forces of one touching contact (overlap > 0); updates the history springs.
+WINNOW_HD_INLINE ContactForce hertz_mindlin(const ContactGeometry& g, const PairProperties& p,
+                                            const ContactSettings& s, double dt, ContactHistory& h) {
+  const double sqrt_rd = sqrt(g.r_eff * g.overlap);
+  const double kn = (4.0 / 3.0) * p.e_star * sqrt_rd;  // secant: F_el = kn * overlap
+  const double st = 8.0 * p.g_star * sqrt_rd;
+  // g_n = -2 sqrt(5/6) beta sqrt(S_n m*) with S_n = 2 E* sqrt(R* d); likewise g_t.
+  const double root = sqrt(g.m_eff * sqrt_rd);
+  return spring_dashpot_contact(g, p, s, dt, h, kn, st, p.normal_damping_factor * root,
+                                p.tangential_damping_factor * root);
 }
 
 // Linear spring-dashpot (Cundall & Strack 1979; the model of Amritkar et
@@ -155,19 +163,8 @@ WINNOW_HD_INLINE ContactForce hertz_mindlin(const ContactGeometry& g, const Pair
 WINNOW_HD_INLINE ContactForce linear_spring_dashpot(const ContactGeometry& g, const PairProperties& p,
                                                     const ContactSettings& s, double dt, ContactHistory& h) {
   const double root = sqrt(g.m_eff);
-  const double gn = p.normal_damping_factor * root;
-  const double gt = p.tangential_damping_factor * root;
-  const double vn = dot(g.contact_velocity, g.normal);
-  const Vec3 vt = g.contact_velocity - vn * g.normal;
-  double fn = p.normal_stiffness * g.overlap - gn * vn;
-  if (!s.allow_attraction && fn < 0.0) fn = 0.0;
-
-  ContactForce out;
-  out.normal_magnitude = fn;
-  out.normal_force = fn * g.normal;
-  out.tangential_force = tangential_force(g, p, p.tangential_stiffness, gt, fn, vt, dt, h.shear);
-  out.rolling_torque = rolling_torque(g, p, s, p.normal_stiffness, fn, dt, h.rolling_torque);
-  return out;
+  return spring_dashpot_contact(g, p, s, dt, h, p.normal_stiffness, p.tangential_stiffness,
+                                p.normal_damping_factor * root, p.tangential_damping_factor * root);
 }
 
 // The pair's normal law (PairProperties::normal_model). A case's pairs
