@@ -4,6 +4,7 @@ add_executable(winnow_tests
   test_impacts.cpp
   test_rolling.cpp
   test_linear_contact.cpp
+  test_jkr_cohesion.cpp
   test_conservation.cpp
   test_neighbor_search.cpp
   test_case_file.cpp

@@ -654,3 +654,39 @@ TEST(CaseFile, ReadsLinearSpringDashpotPairs) {
   EXPECT_NE(error_of(std::string(valid_case) + replace(pair, "5000.0", "-1.0")).find("normal_stiffness"),
             std::string::npos);
 }
+
+// A [[pair]]'s tangential, rolling and cohesion sub-models
+// (docs/case-file.md, [[pair]]): read into the pair's override and its
+// table entry; JKR needs its surface energy, refuses the linear law, and a
+// breaking gap the skin does not cover; each refusal names the key.
+TEST(CaseFile, ReadsContactSubModelsPerPair) {
+  const std::string pair = "[[pair]]\nmaterials = [\"glass\", \"glass\"]\ntangential_model = \"none\"\n"
+                           "rolling_resistance = \"elastic_plastic\"\ncohesion = \"jkr\"\nsurface_energy = 0.05\n";
+  const DemCase c = read_dem_case(write_case(std::string(valid_case) + pair));
+  ASSERT_EQ(c.overrides.size(), 1u);
+  EXPECT_EQ(c.settings.contact.rolling, RollingModel::none);  // the case's default is unchanged
+  const std::vector<PairProperties> table = pair_table(c.materials, c.overrides, c.settings.contact.rolling);
+  EXPECT_EQ(table[0].tangential_model, TangentialModel::none);
+  EXPECT_EQ(table[0].rolling_model, RollingModel::elastic_plastic);
+  EXPECT_EQ(table[0].cohesion, CohesionModel::jkr);
+  EXPECT_DOUBLE_EQ(table[0].surface_energy, 0.05);
+  EXPECT_TRUE(uses_rolling_springs(c.overrides, c.settings.contact.rolling));
+
+  auto expect_error = [&](const std::string& text, const std::string& key, const std::string& says) {
+    const std::string e = error_of(text);
+    EXPECT_NE(e.find(key), std::string::npos) << e;
+    EXPECT_NE(e.find(says), std::string::npos) << e;
+  };
+  const std::string base = std::string(valid_case);
+  expect_error(base + replace(pair, "surface_energy = 0.05\n", ""), "cohesion", "needs surface_energy");
+  expect_error(base + replace(pair, "cohesion = \"jkr\"\n", ""), "surface_energy", "is JKR cohesion's");
+  expect_error(base + replace(pair, "0.05", "-1.0"), "surface_energy", "");
+  expect_error(base + replace(pair, "\"none\"", "\"coulomb\""), "tangential_model", "");
+  expect_error(base + replace(pair, "\"elastic_plastic\"", "\"cdt\""), "rolling_resistance", "");
+  expect_error(base + replace(pair, "\"jkr\"", "\"sjkr\""), "cohesion", "");
+  expect_error(base + pair + "normal_model = \"linear\"\nnormal_stiffness = 5000.0\n", "cohesion",
+               "cannot be combined with normal_model = \"linear\"");
+  // gamma 1e5 J/m^2 on spheres of 2 mm breaks at a gap of 22 mm, beyond a skin of 0.1 mm.
+  expect_error(base + replace(pair, "0.05", "1e5") + "[neighbor]\nskin = 1e-4\n", "[[pair]] #1 cohesion",
+               "not less than the neighbour skin");
+}

@@ -507,7 +507,7 @@ TEST(NeighborList, BorderlinePairsAreDecidedByExactArithmetic) {
 }
 
 // A list too long to index (more than 2^31 - 1 pairs) or to hold in the
-// memory there is (here: 10^6 pairs at 173 bytes in 100 MB) is refused
+// memory there is (here: 10^6 pairs at 174 bytes in 100 MB) is refused
 // before it is allocated, with the count and the cause (the skin); one that fits is
 // not. (A skin of 1e300 lists every pair; such a list on a large bed would
 // otherwise overflow the int row index or end in std::bad_alloc.)
@@ -528,12 +528,12 @@ TEST(NeighborList, PairCountBeyondWhatFitsIsRefusedNamingTheSkin) {
       EXPECT_NE(what.find("[neighbor] skin"), std::string::npos) << what;
     }
   }
-  // Within the index but not within 100 MB: 10^6 pairs at 173 bytes.
+  // Within the index but not within 100 MB: 10^6 pairs at 174 bytes.
   try {
     list.check_pair_count(sys.particles(), 1000000, 1e8);
     ADD_FAILURE() << "10^6 pairs accepted in 100 MB";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("needs about 0.173 GB of memory"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("needs about 0.174 GB of memory"), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(list.check_pair_count(sys.particles(), 1000000, 1e9));
   EXPECT_NO_THROW(list.check_pair_count(sys.particles(), 1000));

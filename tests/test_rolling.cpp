@@ -170,10 +170,11 @@ TEST(Rolling, LimitForceIsTheWholeOrTheElasticNormalForce) {
     double torque[2], normal_force = 0.0;
     for (int elastic = 0; elastic < 2; ++elastic) {
       ContactSettings s;
-      s.rolling = RollingModel::constant_torque;
       s.rolling_limit_elastic = elastic == 1;
+      PairProperties cdt = p;
+      cdt.rolling_model = RollingModel::constant_torque;
       ContactHistory h;
-      const ContactForce f = hertz_mindlin(g, p, s, 1e-6, h);
+      const ContactForce f = contact_force(g, cdt, s, 1e-6, h);
       torque[elastic] = norm(f.rolling_torque);
       normal_force = f.normal_magnitude;
       EXPECT_LT(f.rolling_torque.x, 0.0);  // against the rolling

@@ -5,48 +5,10 @@
 
 #include "core/algorithms.hpp"
 #include "core/parallel_for.hpp"
+#include "dem/bin_grid.hpp"
 #include "dem/unstable_state.hpp"
 
 namespace winnow {
-
-namespace {
-
-struct BinBounds {
-  Vec3 lo, hi;
-  double max_radius;
-};
-
-struct BinBoundsOp {
-  WINNOW_HD BinBounds operator()(const BinBounds& a, const BinBounds& b) const {
-    return {{fmin(a.lo.x, b.lo.x), fmin(a.lo.y, b.lo.y), fmin(a.lo.z, b.lo.z)},
-            {fmax(a.hi.x, b.hi.x), fmax(a.hi.y, b.hi.y), fmax(a.hi.z, b.hi.z)},
-            fmax(a.max_radius, b.max_radius)};
-  }
-};
-
-// Wrapped positions and radii; a non-finite position widens the bounds to
-// infinity (fmin/fmax would skip a NaN) so build() reports it.
-struct ParticleBinBounds {
-  const Vec3* pos;
-  const double* radius;
-  PeriodicBox box;
-  WINNOW_HD BinBounds operator()(std::size_t i) const {
-    const Vec3 x = pos[i];
-    if (!(fabs(x.x) <= DBL_MAX && fabs(x.y) <= DBL_MAX && fabs(x.z) <= DBL_MAX))
-      return {{-INFINITY, -INFINITY, -INFINITY}, {INFINITY, INFINITY, INFINITY}, radius[i]};
-    const Vec3 w = box.wrap(x);
-    return {w, w, radius[i]};
-  }
-};
-
-// Bin of a (wrapped) position along one axis, clamped into the grid.
-WINNOW_HD_INLINE int bin_of(double x, double o, double w, int n) {
-  int c = int((x - o) / w);
-  c = c > 0 ? c : 0;
-  return c < n ? c : n - 1;
-}
-
-}  // namespace
 
 void ParticleBins::plan(Vec3 lo, Vec3 hi, double bin, std::size_t n) {
   const double p_lo[3] = {lo.x, lo.y, lo.z}, p_hi[3] = {hi.x, hi.y, hi.z};
@@ -66,20 +28,14 @@ void ParticleBins::plan(Vec3 lo, Vec3 hi, double bin, std::size_t n) {
   for (;;) {
     double cells = 1.0;
     for (int d = 0; d < 3; ++d) {
-      double count;
-      if (box_.periodic[d]) {
-        const double period = b_hi[d] - b_lo[d];
-        count = std::fmax(1.0, std::floor(period / h));
-        width[d] = period / count;
-        origin[d] = b_lo[d];
-      } else {
-        const double extent = n ? p_hi[d] - p_lo[d] : 0.0;
-        width[d] = h;
-        count = std::floor(extent / h) + 1.0;
-        origin[d] = n ? p_lo[d] : 0.0;
-      }
-      dims_[d] = count < 2e9 ? int(count) : 2000000000;
-      cells *= count;
+      // The axis as dem/bin_grid.hpp tiles it (the budget, not a per-axis
+      // cap, bounds the count here: the cap only keeps it an int).
+      const AxisBins a = tile_axis(box_.periodic[d], b_lo[d], b_hi[d], n ? p_lo[d] : 0.0, n ? p_hi[d] : 0.0, h,
+                                   2000000000);
+      width[d] = a.width;
+      origin[d] = a.origin;
+      dims_[d] = a.count;
+      cells *= double(a.count);
     }
     if (cells <= budget) break;
     h *= 1.01 * std::cbrt(cells / budget);
@@ -100,7 +56,8 @@ void ParticleBins::sort_and_fill(const Vec3* pos, const double* radius, std::siz
   const int nx = dims_[0], ny = dims_[1], nz = dims_[2];
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {
     const Vec3 x = box.wrap(pos[i]);
-    const int cx = bin_of(x.x, o.x, w.x, nx), cy = bin_of(x.y, o.y, w.y, ny), cz = bin_of(x.z, o.z, w.z, nz);
+    const int cx = bin_on_axis(x.x, o.x, w.x, nx), cy = bin_on_axis(x.y, o.y, w.y, ny),
+              cz = bin_on_axis(x.z, o.z, w.z, nz);
     keys[i] = (cz * ny + cy) * nx + cx;
     order[i] = int(i);
   });
@@ -136,14 +93,12 @@ void ParticleBins::build(const Vec3* pos, const double* radius, std::size_t n, d
       throw std::invalid_argument("particle bins: a periodic axis has no length");
   }
   box_ = box;
-  const double inf = INFINITY;
-  BinBounds b{{0, 0, 0}, {0, 0, 0}, 0.0};
+  ParticleExtent b{{0, 0, 0}, {0, 0, 0}, 0.0, 0.0};
   if (n > 0)
-    b = transform_reduce_index(n, ParticleBinBounds{pos, radius, box},
-                               BinBounds{{inf, inf, inf}, {-inf, -inf, -inf}, 0.0}, BinBoundsOp{});
-  for (double v : {b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z})
-    if (!std::isfinite(v))
-      throw UnstableStateError("a particle position is not finite (NaN or infinity) in the coupling's particle "
+    b = transform_reduce_index(n, ParticleExtentOf{pos, radius, nullptr, box, true}, ParticleExtent::empty(),
+                               ParticleExtentOp{});
+  if (!b.finite())
+    throw UnstableStateError("a particle position is not finite (NaN or infinity) in the coupling's particle "
                                "bins: the simulation has become unstable");
   max_radius_ = b.max_radius;
   plan(b.lo, b.hi, bin, n);

@@ -2,8 +2,10 @@
 // A uniform bin grid over the particles for the coupling's searches (the
 // particle search grid of He et al. 2020, section 2.2.2): sampling spheres
 // around particles (void fraction, Eq. 10) and around cell centres (Eqs. 11
-// and 12, which search ceil(L / L_p) layers of bins). Separate from the
-// contact neighbour list, whose grid is sized for contacts.
+// and 12, which search ceil(L / L_p) layers of bins). Its grid is sized for
+// those searches, not for contacts, but is laid and filled the way the
+// contact neighbour list's levels are (dem/bin_grid.hpp: the particles'
+// extent, the tiling of each axis, a particle's bin).
 //
 // Particles are binned by a stable sort of their row-major bin index
 // (CUB's radix sort on the GPU), so each bin's particles are contiguous in
@@ -11,9 +13,9 @@
 // sorted copies of the positions (wrapped into the periodic box) and radii
 // are kept next to the bin ranges, so a search reads contiguous memory.
 //
-// Grid: on an open axis the bins start at the particles' lowest coordinate
-// and cover them; a periodic axis (PeriodicBox) is tiled exactly by whole
-// bins from its lo face, and searches see the periodic images of the
+// Grid (dem/bin_grid.hpp): on an open axis the bins start at the particles'
+// lowest coordinate and cover them; a periodic axis (PeriodicBox) is tiled
+// exactly by whole bins from its lo face, and searches see the periodic images of the
 // particles, as many as lie within the reach (a sampling sphere larger than
 // the period sees a particle more than once, each image once).
 //

@@ -6,6 +6,37 @@
 
 namespace winnow {
 
+namespace {
+
+// Callers test first that the run is cohesive and the contact touched
+// last step (ForceContext::cohesive, the touching flag or mask), so other
+// runs neither call these nor load the partner's material for pairs apart.
+
+// A cohesive pair apart (dist >= r_i + r_j) whose contact still holds:
+// within its breaking gap (contact_reach).
+WINNOW_HD_INLINE bool held_apart(const PairProperties& p, double ri, double rj, double dist2) {
+  const double reach = ri + rj + contact_reach(p, ri * rj / (ri + rj));
+  return dist2 < reach * reach;
+}
+
+// A cohesive contact of sphere (x, r) with a wall it no longer overlaps:
+// it holds within its breaking gap, with a negative overlap.
+WINNOW_HD_INLINE bool held_at_wall(const Wall& w, const PairProperties& p, Vec3 x, double r, Vec3& n,
+                                   double& overlap) {
+  const double reach = contact_reach(p, r);
+  if (!(reach > 0.0) || !wall_contact(w, x, r + reach, n, overlap)) return false;
+  overlap -= reach;
+  return true;
+}
+
+// The properties of particle i's contact with a wall.
+WINNOW_HD_INLINE const PairProperties& wall_pair(const ForceContext& c, const ParticleView& v, std::size_t i,
+                                                 const Wall& w) {
+  return c.pair_table[std::size_t(v.material[i]) * c.n_materials + w.material];
+}
+
+}  // namespace
+
 void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& ctx) {
   const ParticleView v = p.view();
   const int* rows = list.row_start.data();
@@ -17,7 +48,7 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
   Vec3* tj = list.torque_on_j.data();
   std::uint8_t* touching = list.touching.data();
   const ForceContext c = ctx;
-  const bool rolling_spring = c.settings.rolling == RollingModel::elastic_plastic;
+  const bool rolling_spring = list.keeps_rolling_springs();
   parallel_for(v.n, [=] WINNOW_HD(std::size_t i) {
     const Vec3 xi = v.pos[i];
     const double ri = v.radius[i];
@@ -28,7 +59,8 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
       const Vec3 d = c.periodic.minimum_image(xi - v.pos[j]);
       const double rsum = ri + v.radius[j];
       const double dist2 = norm2(d);
-      if (dist2 >= rsum * rsum) {
+      if (dist2 >= rsum * rsum &&
+          !(c.cohesive && touching[k] && held_apart(props_i[v.material[j]], ri, v.radius[j], dist2))) {
         if (touching[k]) {  // contact just ended: springs and forces go to zero
           shear[k] = fj[slot[k]] = tj[slot[k]] = Vec3{};
           if (rolling_spring) rolling[k] = Vec3{};
@@ -82,20 +114,21 @@ void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& c
     for (int w = 0; w < wc.n_walls; ++w) {
       ContactHistory& h = wc.history[std::size_t(w) * n + i];
       const std::uint64_t bit = w < 64 ? (std::uint64_t(1) << w) : 0;
+      const Wall& wall = c.walls[w];
       Vec3 nrm;
       double overlap;
-      if (!wall_contact(c.walls[w], v.pos[i], ri, nrm, overlap)) {
+      bool touches = wall_contact(wall, v.pos[i], ri, nrm, overlap);
+      if (!touches && c.cohesive && (was_active & bit))
+        touches = held_at_wall(wall, wall_pair(c, v, i, wall), v.pos[i], ri, nrm, overlap);
+      if (!touches) {
         if (bit == 0 || (was_active & bit)) h = ContactHistory{};
         continue;
       }
       active |= bit;
-      const Wall& wall = c.walls[w];
       const Vec3 at = v.pos[i] - (ri - overlap) * nrm;  // the contact point on the wall
       const ContactGeometry g = wall_geometry(nrm, overlap, v.vel[i], v.omega[i], ri, v.mass[i],
                                               wall_surface_velocity(wall, at), wall_angular_velocity(wall));
-      const PairProperties& props =
-          c.pair_table[std::size_t(v.material[i]) * c.n_materials + c.walls[w].material];
-      const ContactForce cf = contact_force(g, props, c.settings, c.dt, h);
+      const ContactForce cf = contact_force(g, wall_pair(c, v, i, wall), c.settings, c.dt, h);
       f += cf.normal_force + cf.tangential_force;
       t += ri * -cross(nrm, cf.tangential_force) + cf.rolling_torque;
     }

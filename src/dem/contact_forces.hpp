@@ -26,6 +26,10 @@ struct ForceContext {
   PeriodicBox periodic;
   double dt;  // spring increments use this; 0 evaluates forces without advancing history
   double half_kick;  // > 0: apply the second half kick of this length once the force is summed
+  // Some pair is cohesive (JKR): contacts that touched may hold at a gap.
+  // Resolved once per run, so other runs pay one predicted branch per pair
+  // that has just parted.
+  bool cohesive = false;
 };
 
 // Pair contacts: each particle's own row summed into its force/torque, the

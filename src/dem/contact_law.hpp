@@ -17,13 +17,9 @@
 
 namespace winnow {
 
-enum class RollingModel : int {
-  none = 0,
-  constant_torque = 1,  // CDT: M = -mu_r R* |F_n| w_r/|w_r| (Zhou et al. 1999; Ai et al. 2011 model A)
-  elastic_plastic = 2,  // EPSD: spring-dashpot capped at mu_r R* |F_n| (Ai et al. 2011 model C)
-};
-
 struct ContactSettings {
+  // The case's rolling model ([contact] rolling_resistance): every pair's
+  // unless its [[pair]] names another (PairProperties::rolling_model).
   RollingModel rolling = RollingModel::none;
   // false (default): the normal force is clipped at zero, so a separating
   // contact never pulls the spheres together. true: the damped force may turn
@@ -90,17 +86,20 @@ WINNOW_HD_INLINE Vec3 tangential_force(const ContactGeometry& g, const PairPrope
   return ft;
 }
 
+// Rolling resistance of the pair's model. `kn_secant` is the normal
+// stiffness the elastic-plastic spring scales with, `elastic_force` the
+// elastic part of the normal force and `normal_magnitude` the whole of it.
 WINNOW_HD_INLINE Vec3 rolling_torque(const ContactGeometry& g, const PairProperties& p,
-                                     const ContactSettings& s, double kn_secant, double normal_magnitude,
-                                     double dt, Vec3& spring) {
+                                     const ContactSettings& s, double kn_secant, double elastic_force,
+                                     double normal_magnitude, double dt, Vec3& spring) {
   const Vec3 wr = g.relative_omega - dot(g.relative_omega, g.normal) * g.normal;
-  const double normal_force = s.rolling_limit_elastic ? kn_secant * g.overlap : fabs(normal_magnitude);
+  const double normal_force = s.rolling_limit_elastic ? fabs(elastic_force) : fabs(normal_magnitude);
   const double limit = p.rolling_friction * g.r_eff * normal_force;
-  if (s.rolling == RollingModel::constant_torque) {
+  if (p.rolling_model == RollingModel::constant_torque) {
     const double w = norm(wr);
     return w > 0.0 ? (-limit / w) * wr : Vec3{};
   }
-  if (s.rolling == RollingModel::elastic_plastic) {
+  if (p.rolling_model == RollingModel::elastic_plastic) {
     // Ai et al. (2011), Eqs. 13-17: k_r = 2.25 k_n mu_r^2 R*^2 with k_n the
     // secant Hertz stiffness F_el/overlap.
     const double kr = 2.25 * kn_secant * p.rolling_friction * p.rolling_friction * g.r_eff * g.r_eff;
@@ -121,59 +120,131 @@ WINNOW_HD_INLINE Vec3 rolling_torque(const ContactGeometry& g, const PairPropert
   return Vec3{};
 }
 
-// What both normal laws share, given their normal stiffness (secant: F_el
-// = kn overlap), tangential stiffness and dashpots: the normal force (clipped
-// at zero unless attraction is allowed), the tangential history and the
-// rolling resistance. Updates the history springs.
+// One contact's normal law, evaluated: the elastic normal force, the
+// stiffnesses and dashpot coefficients the rest of the contact uses, and
+// the force the Coulomb limit scales with beside the normal force.
+struct NormalLaw {
+  double elastic_force;  // > 0 repulsive
+  double kn;             // secant normal stiffness (the rolling spring scales with it)
+  double kt, gn, gt;     // tangential stiffness, normal and tangential dashpots
+  double friction_offset;  // added to F_n in the Coulomb limit (JKR: 2 F_c)
+  bool clip;             // clip the damped normal force at zero (no attraction)
+};
+
+// What every normal law shares, given its NormalLaw: the damped normal
+// force, the tangential history (unless the pair has none) and the rolling
+// resistance. Updates the history springs.
 WINNOW_HD_INLINE ContactForce spring_dashpot_contact(const ContactGeometry& g, const PairProperties& p,
                                                      const ContactSettings& s, double dt, ContactHistory& h,
-                                                     double kn, double kt, double gn, double gt) {
+                                                     const NormalLaw& law) {
   const double vn = dot(g.contact_velocity, g.normal);
   const Vec3 vt = g.contact_velocity - vn * g.normal;
-  double fn = kn * g.overlap - gn * vn;
-  if (!s.allow_attraction && fn < 0.0) fn = 0.0;
+  double fn = law.elastic_force - law.gn * vn;
+  if (law.clip && fn < 0.0) fn = 0.0;
 
   ContactForce out;
   out.normal_magnitude = fn;
   out.normal_force = fn * g.normal;
-  out.tangential_force = tangential_force(g, p, kt, gt, fn, vt, dt, h.shear);
-  out.rolling_torque = rolling_torque(g, p, s, kn, fn, dt, h.rolling_torque);
+  if (p.tangential_model == TangentialModel::mindlin)
+    out.tangential_force = tangential_force(g, p, law.kt, law.gt, fn + law.friction_offset, vt, dt, h.shear);
+  out.rolling_torque = rolling_torque(g, p, s, law.kn, law.elastic_force, fn, dt, h.rolling_torque);
   return out;
 }
 
-// Forces of one touching contact (overlap > 0); updates the history springs.
-WINNOW_HD_INLINE ContactForce hertz_mindlin(const ContactGeometry& g, const PairProperties& p,
-                                            const ContactSettings& s, double dt, ContactHistory& h) {
+// Hertz-Mindlin's normal law (the header's formulas).
+WINNOW_HD_INLINE NormalLaw hertz_law(const ContactGeometry& g, const PairProperties& p, const ContactSettings& s) {
   const double sqrt_rd = sqrt(g.r_eff * g.overlap);
   const double kn = (4.0 / 3.0) * p.e_star * sqrt_rd;  // secant: F_el = kn * overlap
-  const double st = 8.0 * p.g_star * sqrt_rd;
   // g_n = -2 sqrt(5/6) beta sqrt(S_n m*) with S_n = 2 E* sqrt(R* d); likewise g_t.
   const double root = sqrt(g.m_eff * sqrt_rd);
-  return spring_dashpot_contact(g, p, s, dt, h, kn, st, p.normal_damping_factor * root,
-                                p.tangential_damping_factor * root);
+  return {kn * g.overlap, kn, 8.0 * p.g_star * sqrt_rd, p.normal_damping_factor * root,
+          p.tangential_damping_factor * root, 0.0, !s.allow_attraction};
 }
 
 // Linear spring-dashpot (Cundall & Strack 1979; the model of Amritkar et
 // al. 2014 that He et al. 2020 compare with), same tangential history and
-// rolling resistance as above:
+// rolling resistance as Hertz-Mindlin:
 //   F_n = k_n d - g_n v_n,  F_t = -k_t xi - g_t v_t,  g = -2 beta sqrt(k m*),
 // k_n given per pair, k_t = 2/7 k_n (PairProperties). With attraction
 // allowed the rebound restitution is exactly e and the contact lasts
 // pi / omega_d, omega_d = sqrt(k_n/m* - (g_n / 2m*)^2).
-WINNOW_HD_INLINE ContactForce linear_spring_dashpot(const ContactGeometry& g, const PairProperties& p,
-                                                    const ContactSettings& s, double dt, ContactHistory& h) {
+WINNOW_HD_INLINE NormalLaw linear_law(const ContactGeometry& g, const PairProperties& p, const ContactSettings& s) {
   const double root = sqrt(g.m_eff);
-  return spring_dashpot_contact(g, p, s, dt, h, p.normal_stiffness, p.tangential_stiffness,
-                                p.normal_damping_factor * root, p.tangential_damping_factor * root);
+  return {p.normal_stiffness * g.overlap, p.normal_stiffness, p.tangential_stiffness,
+          p.normal_damping_factor * root, p.tangential_damping_factor * root, 0.0, !s.allow_attraction};
 }
 
-// The pair's normal law (PairProperties::normal_model). A case's pairs
-// mostly share one, so the branch is predicted; the settled-bed benchmark
-// measures what it costs (docs/performance.md).
+// JKR (Johnson, Kendall & Roberts 1971) with surface energy gamma per
+// surface (work of adhesion w = 2 gamma), as EDEM's "Hertz-Mindlin with
+// JKR cohesion" writes it (docs/dem-physics.md, "JKR cohesion"):
+//   overlap d = a^2/R* - 2 sqrt(pi gamma a / E*)                 (1)
+//   F_el    = 4 E* a^3 / (3 R*) - 4 sqrt(pi gamma E*) a^(3/2)     (2)
+// The least force along (1)-(2) is -F_c, F_c = 3 pi gamma R* (the pull-off
+// force under force control), at a negative overlap; the contact forms at
+// d = 0 and breaks at the least overlap (1) allows, jkr_break_overlap().
+
+// Contact radius a of overlap d on the stable branch of (1): with x =
+// sqrt(a), f(x) = x^4/R* - c x - d, c = 2 sqrt(pi gamma/E*), is convex and
+// increasing there, so Newton's method from a point above the root, x0 =
+// (R* max(d,0))^(1/4) + (c R*)^(1/3) (f(x0) >= 0 by expanding x0^4),
+// descends to it monotonically; 60 steps bound it (it takes about 8).
+WINNOW_HD_INLINE double jkr_contact_radius(double overlap, double r_eff, double jkr_length) {
+  const double c = 2.0 * jkr_length;
+  double x = sqrt(sqrt(r_eff * (overlap > 0.0 ? overlap : 0.0))) + cbrt(c * r_eff);
+  for (int it = 0; it < 60; ++it) {
+    const double x3 = x * x * x;
+    const double step = (x3 * x / r_eff - c * x - overlap) / (4.0 * x3 / r_eff - c);
+    x -= step;
+    if (!(fabs(step) > 1e-15 * x)) break;
+  }
+  return x * x;
+}
+
+// The overlap (negative) at which a JKR contact breaks: the least value of
+// (1), where dd/da = 0, at a_b = (pi gamma R*^2 / (4 E*))^(1/3); d_b is (1)
+// there, -3 (pi gamma / E*)^(2/3) R*^(1/3) / 4^(2/3)... computed from (1).
+WINNOW_HD_INLINE double jkr_break_overlap(double r_eff, double jkr_length) {
+  const double a = cbrt(0.25 * jkr_length * jkr_length * r_eff * r_eff);
+  return a * a / r_eff - 2.0 * jkr_length * sqrt(a);
+}
+
+// JKR's normal law. The dashpots and the tangential spring are
+// Hertz-Mindlin's with the contact radius a in place of sqrt(R* d) (at
+// gamma = 0 they are Hertz-Mindlin's); the Coulomb limit is mu |F_n + 2
+// F_c| (Thornton & Yin 1991), so a cohesive contact at rest still has
+// friction. The force is not clipped: attraction is the model.
+WINNOW_HD_INLINE NormalLaw jkr_law(const ContactGeometry& g, const PairProperties& p) {
+  const double a = jkr_contact_radius(g.overlap, g.r_eff, p.jkr_length);
+  const double a32 = a * sqrt(a);
+  const double elastic = 4.0 * p.e_star * a * a * a / (3.0 * g.r_eff) -
+                         4.0 * p.jkr_length * p.e_star * a32;  // 4 sqrt(pi gamma E*) = 4 jkr_length E*
+  const double root = sqrt(g.m_eff * a);
+  const double pi = 3.14159265358979323846;
+  return {elastic, (4.0 / 3.0) * p.e_star * a, 8.0 * p.g_star * a, p.normal_damping_factor * root,
+          p.tangential_damping_factor * root, 6.0 * pi * p.surface_energy * g.r_eff, false};
+}
+
+// Forces of one contact of the pair (PairProperties' sub-models); updates
+// the history springs. A case's pairs mostly share one law, so the branches
+// are predicted; the settled-bed benchmark measures what they cost
+// (docs/performance.md). `overlap` > 0, or for a JKR pair held since it
+// touched, above jkr_break_overlap().
 WINNOW_HD_INLINE ContactForce contact_force(const ContactGeometry& g, const PairProperties& p,
                                             const ContactSettings& s, double dt, ContactHistory& h) {
-  if (p.normal_model == NormalModel::linear) return linear_spring_dashpot(g, p, s, dt, h);
-  return hertz_mindlin(g, p, s, dt, h);
+  NormalLaw law;
+  if (p.cohesion == CohesionModel::jkr)
+    law = jkr_law(g, p);
+  else if (p.normal_model == NormalModel::linear)
+    law = linear_law(g, p, s);
+  else
+    law = hertz_law(g, p, s);
+  return spring_dashpot_contact(g, p, s, dt, h, law);
+}
+
+// How far apart (a gap > 0) a contact that touched may be and still hold:
+// JKR's |d_b|, 0 for pairs without cohesion.
+WINNOW_HD_INLINE double contact_reach(const PairProperties& p, double r_eff) {
+  return p.cohesion == CohesionModel::jkr ? -jkr_break_overlap(r_eff, p.jkr_length) : 0.0;
 }
 
 // Elastic energy stored in a Hertz contact: (8/15) E* sqrt(R*) d^(5/2).
@@ -181,8 +252,27 @@ WINNOW_HD_INLINE double hertz_elastic_energy(double e_star, double r_eff, double
   return (8.0 / 15.0) * e_star * sqrt(r_eff) * overlap * overlap * sqrt(overlap);
 }
 
-// Elastic energy of a contact of either law: Hertz's, or k_n d^2 / 2.
+// JKR's potential along (1), U(a) = 8 E* a^5 / (15 R*^2) - (8/3) sqrt(pi
+// gamma E*) a^(7/2) / R* + 2 pi gamma a^2, whose slope dU/da is F_el dd/da.
+WINNOW_HD_INLINE double jkr_potential(const PairProperties& p, double r_eff, double a) {
+  const double pi = 3.14159265358979323846;
+  const double k = p.jkr_length * p.e_star;  // sqrt(pi gamma E*)
+  return 8.0 * p.e_star * a * a * a * a * a / (15.0 * r_eff * r_eff) - (8.0 / 3.0) * k * a * a * a * sqrt(a) / r_eff +
+         2.0 * pi * p.surface_energy * a * a;
+}
+
+// The energy of a JKR contact: the integral of (2) along (1) from the
+// breaking point, U(a) - U(a_b). Negative in the adhesive well; 0 where the
+// contact breaks.
+WINNOW_HD_INLINE double jkr_elastic_energy(const PairProperties& p, double r_eff, double overlap) {
+  const double a_b = cbrt(0.25 * p.jkr_length * p.jkr_length * r_eff * r_eff);
+  const double a = jkr_contact_radius(overlap, r_eff, p.jkr_length);
+  return jkr_potential(p, r_eff, a) - jkr_potential(p, r_eff, a_b);
+}
+
+// Elastic energy of a contact of the pair's law: Hertz's, k_n d^2 / 2, or JKR's potential.
 WINNOW_HD_INLINE double contact_elastic_energy(const PairProperties& p, double r_eff, double overlap) {
+  if (p.cohesion == CohesionModel::jkr) return jkr_elastic_energy(p, r_eff, overlap);
   if (p.normal_model == NormalModel::linear) return 0.5 * p.normal_stiffness * overlap * overlap;
   return hertz_elastic_energy(p.e_star, r_eff, overlap);
 }

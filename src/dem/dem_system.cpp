@@ -16,14 +16,16 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
                      const std::vector<PairOverride>& overrides, const DemSettings& settings)
     : settings_(settings), materials_(std::move(materials)), walls_initial_(std::move(walls)),
       walls_(walls_initial_), list_(settings.skin, settings.periodic, settings.neighbor_levels,
-            settings.contact.rolling == RollingModel::elastic_plastic) {
+            uses_rolling_springs(overrides, settings.contact.rolling)) {
   if (settings_.time_step <= 0.0) throw std::invalid_argument("DEM time step must be > 0");
   if (settings_.skin <= 0.0) throw std::invalid_argument("neighbour skin must be > 0");
   if (settings_.outlets.size() > 254) throw std::invalid_argument("at most 254 outlets are supported");
   outlets_device_.assign(settings_.outlets);
   outlet_totals_.count.assign(settings_.outlets.size(), 0);
   outlet_totals_.mass.assign(settings_.outlets.size(), 0.0);
-  pair_table_.assign(pair_table(materials_, overrides));
+  const std::vector<PairProperties> pairs = pair_table(materials_, overrides, settings_.contact.rolling);
+  check_cohesive_pairs(pairs, largest_radius(particles));
+  pair_table_.assign(pairs);
   for (const Wall& w : walls_) walls_move_ = walls_move_ || w.motion.moves();
   for (const TriangleMesh& m : settings_.meshes)
     if (m.material < 0 || m.material >= int(materials_.size()))
@@ -46,7 +48,35 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
 ForceContext DemSystem::context(double dt, double half_kick) {
   return ForceContext{pair_table_.data(), int(materials_.size()), walls_device_.data(), wall_contacts_.view(),
                       meshes_.view(),     settings_.contact,      settings_.gravity,    settings_.periodic,
-                      dt,                 half_kick};
+                      dt,                 half_kick,              cohesive_};
+}
+
+// JKR pairs (docs/dem-physics.md, "JKR cohesion"): Hertz's normal law only,
+// no triangle meshes, and a breaking gap the neighbour list's skin covers
+// (a held pair at a gap stays listed only while the gap is below the skin).
+void DemSystem::check_cohesive_pairs(const std::vector<PairProperties>& pairs, double r_max) {
+  const std::size_t n = materials_.size();
+  for (std::size_t a = 0; a < n; ++a)
+    for (std::size_t b = 0; b < n; ++b) {
+      const PairProperties& p = pairs[a * n + b];
+      if (p.cohesion != CohesionModel::jkr) continue;
+      cohesive_ = true;
+      if (p.normal_model != NormalModel::hertz)
+        throw std::invalid_argument(fmt::format("materials \"{}\" and \"{}\": JKR cohesion needs the Hertz normal law",
+                                                materials_[a].name, materials_[b].name));
+      for (const TriangleMesh& m : settings_.meshes)
+        if (m.material == int(a) || m.material == int(b))
+          throw std::invalid_argument(fmt::format(
+              "mesh \"{}\": JKR cohesion with triangle meshes is not supported (materials \"{}\" and \"{}\")",
+              m.name, materials_[a].name, materials_[b].name));
+      // R* is at most the largest radius (a sphere on a wall); the gap grows as R*^(1/3).
+      const double gap = contact_reach(p, r_max);
+      if (!(gap < settings_.skin))
+        throw std::invalid_argument(fmt::format(
+            "materials \"{}\" and \"{}\": a JKR contact of spheres of radius {:.3g} m breaks at a gap of {:.3g} m, "
+            "not less than the neighbour skin {:.3g} m; use a larger [neighbor] skin",
+            materials_[a].name, materials_[b].name, r_max, gap, settings_.skin));
+    }
 }
 
 void DemSystem::place_walls(double t) {

@@ -114,12 +114,14 @@ class DemSystem {
   // Puts the walls and meshes where their prescribed motion has them at t.
   void place_walls(double t);
   double largest_radius(const HostParticles& particles) const;
+  void check_cohesive_pairs(const std::vector<PairProperties>& pairs, double r_max);
 
   DemSettings settings_;
   std::vector<Material> materials_;
   std::vector<Wall> walls_initial_;  // at t = 0; walls_ is where they are now
   std::vector<Wall> walls_;
   DeviceArray<PairProperties> pair_table_;
+  bool cohesive_ = false;  // some pair is JKR (ForceContext::cohesive)
   DeviceArray<Wall> walls_device_;
   bool walls_move_ = false;  // some wall moves: positions updated every step
   MeshWalls meshes_;

@@ -26,7 +26,16 @@ struct ParticleDiagnostics {
   ParticleView v;
   const int* rows;
   const int* part;
+  const std::uint8_t* touching;
   ForceContext c;
+
+  // A contact counts while the spheres overlap, or, for a cohesive pair
+  // that touched, while it holds at a gap (contact_reach).
+  WINNOW_HD_INLINE static bool counts(double overlap, bool was_touching, const PairProperties& p, double r_eff,
+                                      bool cohesive) {
+    if (overlap > 0.0) return true;
+    return cohesive && was_touching && overlap > -contact_reach(p, r_eff);
+  }
 
   WINNOW_HD Diagnostics operator()(std::size_t i) const {
     Diagnostics d;
@@ -42,17 +51,24 @@ struct ParticleDiagnostics {
       const int j = part[k];
       const double rj = v.radius[j];
       const double overlap = r + rj - norm(c.periodic.minimum_image(v.pos[i] - v.pos[j]));
-      if (overlap <= 0.0) continue;
+      const PairProperties& pp = props[v.material[j]];
+      const double r_eff = r * rj / (r + rj);
+      if (!counts(overlap, touching[k] != 0, pp, r_eff, c.cohesive)) continue;
       ++d.particle_contacts;
-      d.elastic_energy += contact_elastic_energy(props[v.material[j]], r * rj / (r + rj), overlap);
+      d.elastic_energy += contact_elastic_energy(pp, r_eff, overlap);
       d.max_overlap_ratio = fmax(d.max_overlap_ratio, overlap / (2.0 * fmin(r, rj)));
     }
     for (int w = 0; w < c.wall_contacts.n_walls; ++w) {
       Vec3 n;
       double overlap;
-      if (!wall_contact(c.walls[w], v.pos[i], r, n, overlap)) continue;
+      const PairProperties& pp = props[c.walls[w].material];
+      const double reach = c.cohesive ? contact_reach(pp, r) : 0.0;
+      if (!wall_contact(c.walls[w], v.pos[i], r + reach, n, overlap)) continue;
+      overlap -= reach;
+      const bool was_touching = w < 64 && (c.wall_contacts.active[i] >> w & 1u);
+      if (!counts(overlap, was_touching, pp, r, c.cohesive)) continue;
       ++d.wall_contacts;
-      d.elastic_energy += contact_elastic_energy(props[c.walls[w].material], r, overlap);
+      d.elastic_energy += contact_elastic_energy(pp, r, overlap);
       d.max_overlap_ratio = fmax(d.max_overlap_ratio, overlap / (2.0 * r));
     }
     return d;
@@ -63,7 +79,8 @@ struct ParticleDiagnostics {
 
 Diagnostics measure(Particles& p, NeighborList& list, const ForceContext& ctx) {
   if (p.size() == 0) return {};
-  return transform_reduce_index(p.size(), ParticleDiagnostics{p.view(), list.row_start.data(), list.partner.data(), ctx},
+  return transform_reduce_index(p.size(), ParticleDiagnostics{p.view(), list.row_start.data(), list.partner.data(),
+                                                                    list.touching.data(), ctx},
                                 Diagnostics{}, DiagnosticsOp{});
 }
 

@@ -24,8 +24,9 @@ double damping_ratio(double restitution) {
 }
 
 PairProperties combine(const Material& a, const Material& b, const std::vector<PairOverride>& overrides,
-                       int index_a, int index_b) {
+                       int index_a, int index_b, RollingModel rolling) {
   PairProperties p;
+  p.rolling_model = rolling;
   p.e_star = effective_young_modulus(a, b);
   p.g_star = effective_shear_modulus(a, b);
   p.restitution = 0.5 * (a.restitution + b.restitution);
@@ -41,6 +42,13 @@ PairProperties combine(const Material& a, const Material& b, const std::vector<P
     if (o.linear_stiffness) {
       p.normal_model = NormalModel::linear;
       p.normal_stiffness = *o.linear_stiffness;
+    }
+    if (o.tangential) p.tangential_model = *o.tangential;
+    if (o.rolling) p.rolling_model = *o.rolling;
+    if (o.surface_energy) {
+      p.cohesion = CohesionModel::jkr;
+      p.surface_energy = *o.surface_energy;
+      p.jkr_length = std::sqrt(3.14159265358979323846 * p.surface_energy / p.e_star);
     }
   }
   p.beta = damping_ratio(p.restitution);
@@ -65,12 +73,18 @@ double linear_contact_duration(double stiffness, double m_eff) {
   return pi * std::sqrt(m_eff / stiffness);
 }
 
+bool uses_rolling_springs(const std::vector<PairOverride>& overrides, RollingModel rolling) {
+  bool uses = rolling == RollingModel::elastic_plastic;
+  for (const PairOverride& o : overrides) uses = uses || o.rolling == RollingModel::elastic_plastic;
+  return uses;
+}
+
 std::vector<PairProperties> pair_table(const std::vector<Material>& materials,
-                                       const std::vector<PairOverride>& overrides) {
+                                       const std::vector<PairOverride>& overrides, RollingModel rolling) {
   const int n = static_cast<int>(materials.size());
   std::vector<PairProperties> table(std::size_t(n) * n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) table[std::size_t(i) * n + j] = combine(materials[i], materials[j], overrides, i, j);
+    for (int j = 0; j < n; ++j) table[std::size_t(i) * n + j] = combine(materials[i], materials[j], overrides, i, j, rolling);
   return table;
 }
 

@@ -19,12 +19,17 @@ struct Material {
   double rolling_friction = 0.0;  // rolling resistance coefficient (dimensionless)
 };
 
-// Replaces the combined restitution/friction of one pair of materials.
+// Replaces the combined restitution/friction of one pair of materials and
+// chooses its contact sub-models ([[pair]], docs/case-file.md).
 struct PairOverride {
   int material_a = 0, material_b = 0;
   std::optional<double> restitution, friction, rolling_friction;
   // The linear spring-dashpot for this pair, with its normal stiffness (N/m).
   std::optional<double> linear_stiffness;
+  std::optional<TangentialModel> tangential;
+  std::optional<RollingModel> rolling;  // else the case's ([contact] rolling_resistance)
+  // JKR cohesion of this surface energy per surface (J/m^2).
+  std::optional<double> surface_energy;
 };
 
 // Hertz–Mindlin effective moduli (Johnson 1985; as in LIGGGHTS/EDEM):
@@ -39,13 +44,18 @@ double damping_ratio(double restitution);
 double linear_contact_duration(double stiffness, double m_eff);
 
 // Combines two materials: moduli as above; restitution, sliding and rolling
-// friction as the arithmetic mean (identical for equal materials), then any
-// override for that pair.
+// friction as the arithmetic mean (identical for equal materials), the
+// rolling model `rolling` (the case's), then any override for that pair.
 PairProperties combine(const Material& a, const Material& b, const std::vector<PairOverride>& overrides,
-                       int index_a, int index_b);
+                       int index_a, int index_b, RollingModel rolling = RollingModel::none);
+
+// Whether a run needs a rolling spring per pair: some pair uses the
+// elastic-plastic model (the case's default or an override).
+bool uses_rolling_springs(const std::vector<PairOverride>& overrides, RollingModel rolling);
 
 // Row-major table of n x n pair properties for n materials.
 std::vector<PairProperties> pair_table(const std::vector<Material>& materials,
-                                       const std::vector<PairOverride>& overrides);
+                                       const std::vector<PairOverride>& overrides,
+                                       RollingModel rolling = RollingModel::none);
 
 }  // namespace winnow

@@ -13,43 +13,13 @@
 #include "core/machine_memory.hpp"
 #include "core/parallel_for.hpp"
 #include "core/permute.hpp"
+#include "dem/bin_grid.hpp"
 #include "dem/neighbor_list_fields.hpp"
 #include "dem/unstable_state.hpp"
 
 namespace winnow {
 
 namespace {
-
-struct Bounds {
-  Vec3 lo, hi;
-  double min_radius, max_radius;
-};
-
-struct BoundsOp {
-  WINNOW_HD Bounds operator()(const Bounds& a, const Bounds& b) const {
-    return {{fmin(a.lo.x, b.lo.x), fmin(a.lo.y, b.lo.y), fmin(a.lo.z, b.lo.z)},
-            {fmax(a.hi.x, b.hi.x), fmax(a.hi.y, b.hi.y), fmax(a.hi.z, b.hi.z)},
-            fmin(a.min_radius, b.min_radius),
-            fmax(a.max_radius, b.max_radius)};
-  }
-};
-
-// Positions of all particles (the grids cover them); radii of those that stay.
-struct ParticleBounds {
-  const Vec3* pos;
-  const double* radius;
-  const std::uint8_t* remove;
-  // A non-finite position widens the bounds to infinity (fmin/fmax would
-  // skip a NaN), so bin_and_sort sees it and stops the run.
-  WINNOW_HD Bounds operator()(std::size_t i) const {
-    const Vec3 x = pos[i];
-    const bool gone = remove && remove[i];
-    const double r_lo = gone ? INFINITY : radius[i], r_hi = gone ? 0.0 : radius[i];
-    if (!(fabs(x.x) <= DBL_MAX && fabs(x.y) <= DBL_MAX && fabs(x.z) <= DBL_MAX))
-      return {{-INFINITY, -INFINITY, -INFINITY}, {INFINITY, INFINITY, INFINITY}, r_lo, r_hi};
-    return {x, x, r_lo, r_hi};
-  }
-};
 
 // Squared displacement since the last build; a NaN position counts as
 // infinitely far, so it forces a rebuild, which stops the run with a message.
@@ -105,17 +75,13 @@ WINNOW_HD_INLINE int level_of(const NeighborLevels& lv, double cut) {
   return l;
 }
 
-// Cell of position x in level l, clamped into the grid (rounding at its faces).
+// Cell of position x in level l, clamped into the grid (dem/bin_grid.hpp).
 WINNOW_HD_INLINE void cell_in(const NeighborLevels& lv, int l, Vec3 x, int c[3]) {
   const Vec3 o = lv.origin, w = lv.width[l];
   const int* n = lv.dims[l];
-  c[0] = int((x.x - o.x) / w.x);
-  c[1] = int((x.y - o.y) / w.y);
-  c[2] = int((x.z - o.z) / w.z);
-  for (int d = 0; d < 3; ++d) {
-    c[d] = c[d] > 0 ? c[d] : 0;
-    c[d] = c[d] < n[d] ? c[d] : n[d] - 1;
-  }
+  c[0] = bin_on_axis(x.x, o.x, w.x, n[0]);
+  c[1] = bin_on_axis(x.y, o.y, w.y, n[1]);
+  c[2] = bin_on_axis(x.z, o.z, w.z, n[2]);
 }
 
 // Bin index c along an axis of n bins, wrapped if periodic; -1 if outside.
@@ -319,12 +285,11 @@ bool NeighborList::needs_rebuild(const Particles& p) const {
 
 void NeighborList::bin_and_sort(Particles& p, const std::uint8_t* remove, std::size_t n_keep) {
   const std::size_t n = p.size();
-  const double inf = INFINITY;
-  const Bounds b = transform_reduce_index(n, ParticleBounds{p.pos.data(), p.radius.data(), remove},
-                                          Bounds{{inf, inf, inf}, {-inf, -inf, -inf}, inf, 0.0}, BoundsOp{});
-  for (double v : {b.lo.x, b.lo.y, b.lo.z, b.hi.x, b.hi.y, b.hi.z})
-    if (!std::isfinite(v))
-      throw UnstableStateError("a particle position is not finite (NaN or infinity): the simulation has "
+  const ParticleExtent b = transform_reduce_index(
+      n, ParticleExtentOf{p.pos.data(), p.radius.data(), remove, box_, false}, ParticleExtent::empty(),
+      ParticleExtentOp{});
+  if (!b.finite())
+    throw UnstableStateError("a particle position is not finite (NaN or infinity): the simulation has "
                                "become unstable");
   plan_levels(p, remove, b.lo, b.hi, b.min_radius, b.max_radius);
 
@@ -372,9 +337,9 @@ void NeighborList::plan_levels(const Particles& p, const std::uint8_t* remove, V
       if (used & (1u << l)) lv.cell[kept++] = lv.cell[l];
     lv.count = kept > 0 ? kept : 1;
   }
-  // Grids: a periodic axis is tiled exactly by whole cells from the box's lo
-  // face; an open axis starts at the particles' lower corner, with cells
-  // widened only where 2^20 of them would not span the particles.
+  // Grids (dem/bin_grid.hpp): a periodic axis tiled exactly by whole cells
+  // from the box's lo face; an open axis from the particles' lower corner,
+  // with cells widened only where 2^20 of them would not span the particles.
   const double box_lo[3] = {box_.lo.x, box_.lo.y, box_.lo.z}, box_hi[3] = {box_.hi.x, box_.hi.y, box_.hi.z};
   const double part_lo[3] = {lo.x, lo.y, lo.z}, part_hi[3] = {hi.x, hi.y, hi.z};
   double origin[3] = {0.0, 0.0, 0.0};
@@ -382,22 +347,15 @@ void NeighborList::plan_levels(const Particles& p, const std::uint8_t* remove, V
     const double h = lv.cell[l];
     double width[3];
     for (int d = 0; d < 3; ++d) {
-      if (box_.periodic[d]) {
-        const double period = box_hi[d] - box_lo[d];
-        lv.dims[l][d] = int(std::fmin(std::floor(period / h), double(kAxisCells)));
-        if (lv.dims[l][d] < 3)
-          throw std::invalid_argument(fmt::format(
-              "the periodic {} axis is {:.4g} m long, less than three neighbour bins of {:.4g} m (largest diameter "
-              "plus skin): make the periodic box longer or the skin smaller",
-              "xyz"[d], period, h));
-        width[d] = period / lv.dims[l][d];
-        origin[d] = box_lo[d];
-      } else {
-        const double extent = part_hi[d] - part_lo[d];
-        width[d] = std::fmax(h, extent / double(kAxisCells - 2));
-        lv.dims[l][d] = int(std::floor(extent / width[d])) + 1;
-        origin[d] = part_lo[d];
-      }
+      const AxisBins a = tile_axis(box_.periodic[d], box_lo[d], box_hi[d], part_lo[d], part_hi[d], h, kAxisCells);
+      if (box_.periodic[d] && a.count < 3)
+        throw std::invalid_argument(fmt::format(
+            "the periodic {} axis is {:.4g} m long, less than three neighbour bins of {:.4g} m (largest diameter "
+            "plus skin): make the periodic box longer or the skin smaller",
+            "xyz"[d], box_hi[d] - box_lo[d], h));
+      lv.dims[l][d] = a.count;
+      width[d] = a.width;
+      origin[d] = a.origin;
     }
     lv.width[l] = {width[0], width[1], width[2]};
   }
@@ -493,12 +451,12 @@ void NeighborList::build_cell_table(const Particles& p, std::size_t n_keep) {
 }
 
 // Before the list is allocated: its rows are int-indexed, and each pair
-// costs about 173 bytes at a rebuild (partner, ids, springs, the reverse
-// order, force on j, touching: 117; the old list's ids and springs being
-// carried over: 56). A skin far larger than the particles lists nearly
+// costs about 174 bytes at a rebuild (partner, ids, springs, the reverse
+// order, force on j, touching: 117; the old list's ids, springs and
+// touching flags being carried over: 57). A skin far larger than the particles lists nearly
 // every pair; say so rather than overflow or run out of memory.
 void NeighborList::check_pair_count(const Particles& p, std::int64_t pairs, double memory) const {
-  constexpr double bytes_per_pair = 173.0;
+  constexpr double bytes_per_pair = 174.0;
   const double per_particle = double(pairs) / double(std::max<std::size_t>(p.size(), 1));
   const std::string cause = fmt::format(
       "the skin ({:.4g} m) is large against the particles (the finest level's cells are {:.4g} m): a skin of a "
@@ -567,8 +525,9 @@ void NeighborList::count_and_fill(Particles& p) {
 void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
                                  const DeviceArray<std::int64_t>& old_partner_id,
                                  const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling,
-                                 const Particles& p) {
+                                 const DeviceArray<std::uint8_t>& old_touching, const Particles& p) {
   shear.resize(partner.size());
+  touching.resize(partner.size());
   rolling_spring.resize(rolling_springs_ ? partner.size() : 0);
   if (partner.empty()) return;
   Vec3* sh = shear.data();
@@ -581,12 +540,15 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
   const int* old_rows = old_row_start.data();
   const std::int64_t* old_pid = old_partner_id.data();
   const Vec3* old_sh = old_shear.data();
+  std::uint8_t* tc = touching.data();
+  const std::uint8_t* old_tc = old_touching.size() == old_partner_id.size() ? old_touching.data() : nullptr;
   // The old list has rolling springs only if this one keeps them (and it
   // was built); a list restored without them starts them at zero.
   const Vec3* old_rs = old_rolling.size() == old_partner_id.size() ? old_rolling.data() : nullptr;
   parallel_for(p.size(), [=] WINNOW_HD(std::size_t i) {
     for (int k = rows[i]; k < rows[i + 1]; ++k) {
       Vec3 s{}, r{};
+      std::uint8_t t = 0;  // a pair new to the list was apart (touching pairs are always listed)
       const int j = part[k];
       const int oi = order[i], oj = order[j];
       if (oi < old_n && oj < old_n) {
@@ -602,11 +564,13 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
             const double sign = row == oi ? 1.0 : -1.0;
             s = sign * old_sh[q];
             if (old_rs) r = sign * old_rs[q];
+            t = old_tc ? old_tc[q] : 1;
             break;
           }
       }
       sh[k] = s;
       if (rs) rs[k] = r;
+      tc[k] = t;
     }
   });
 }
@@ -633,11 +597,13 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   DeviceArray<int> old_row_start;
   DeviceArray<std::int64_t> old_partner_id;
   DeviceArray<Vec3> old_shear, old_rolling;
+  DeviceArray<std::uint8_t> old_touching;
   if (built_) {  // rows indexed by the current (pre-sort) order; appended particles have none
     old_row_start.swap(row_start);
     old_partner_id.swap(partner_id);
     old_shear.swap(shear);
     old_rolling.swap(rolling_spring);
+    old_touching.swap(touching);
   }
   const std::size_t n_keep = n - removed;
   if (n_keep == 0) {
@@ -657,17 +623,18 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
     bin_and_sort(p, remove, n_keep);
     walls.permute(order_, n_keep);
     count_and_fill(p);
-    carry_history(old_row_start, old_partner_id, old_shear, old_rolling, p);
+    carry_history(old_row_start, old_partner_id, old_shear, old_rolling, old_touching, p);
     build_reverse(n_keep);
   }
   const std::size_t m = partner.size();
+  // The touching flags came over with the springs (a cohesive contact holds
+  // at a gap only if it touched); the partners' slots start at zero, so a
+  // pair the next force pass finds apart, and leaves alone, adds nothing.
+  touching.resize(m);
   force_on_j.resize(m);
   torque_on_j.resize(m);
-  // Marked touching so the next force pass clears the springs of pairs
-  // that turn out apart.
-  touching.resize(m);
-  std::uint8_t* t = touching.data();
-  parallel_for(m, [=] WINNOW_HD(std::size_t k) { t[k] = 1; });
+  force_on_j.fill_zero();
+  torque_on_j.fill_zero();
   pos_at_build = p.pos;
   moved_.clear();
   built_ = true;

@@ -7,7 +7,8 @@
 // are dropped (a bimodal system keeps two, of exactly its two cutoffs), and a
 // monodisperse system (or any spread of h below 2) has exactly one level, the
 // uniform bins of before. Each particle lives in the finest level whose cell
-// fits its own cutoff 2 r + skin.
+// fits its own cutoff 2 r + skin. Each level's grid is laid and filled as
+// dem/bin_grid.hpp lays every particle grid (the coupling's too).
 //
 // Particles are sorted by (level, Z-order (Morton) index of their cell in
 // their level): each level's particles form one block, spatially ordered
@@ -123,8 +124,9 @@ class NeighborList {
   // of pair k, at the pair's reverse slot, so each particle then reads its
   // contributions from contiguous memory (its own row it sums directly).
   DeviceArray<Vec3> force_on_j, torque_on_j;
-  // 1 while the pair touches; the force_on_j/torque_on_j slots of other
-  // pairs are zero.
+  // 1 while the pair touches (a cohesive pair: while its contact holds),
+  // carried over rebuilds with the springs; the force_on_j/torque_on_j
+  // slots of other pairs are zero.
   DeviceArray<std::uint8_t> touching;
   // Positions at the last build, from which needs_rebuild() measures.
   DeviceArray<Vec3> pos_at_build;
@@ -139,7 +141,8 @@ class NeighborList {
   // `memory` bytes (default: this machine's), naming the skin.
   void check_pair_count(const Particles& p, std::int64_t pairs, double memory = 0.0) const;
   void carry_history(const DeviceArray<int>& old_row_start, const DeviceArray<std::int64_t>& old_partner_id,
-                     const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling, const Particles& p);
+                     const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling,
+                     const DeviceArray<std::uint8_t>& old_touching, const Particles& p);
   void build_reverse(std::size_t n);
 
  private:

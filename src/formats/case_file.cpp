@@ -6,6 +6,8 @@
 #include <map>
 #include <random>
 
+#include "dem/contact_law.hpp"
+#include "dem/material.hpp"
 #include "dem/time_step.hpp"
 #include "formats/checkpoint.hpp"
 #include "formats/memory_estimate.hpp"
@@ -57,6 +59,34 @@ void read_materials(TableReader& top, DemCase& c, MaterialIndex& index) {
   }
 }
 
+RollingModel rolling_model_named(const std::string& name) {
+  return name == "none"              ? RollingModel::none
+         : name == "constant_torque" ? RollingModel::constant_torque
+                                     : RollingModel::elastic_plastic;
+}
+
+// A [[pair]]'s tangential, rolling and cohesion sub-models (docs/case-file.md).
+void read_pair_sub_models(TableReader& r, PairOverride& o, const std::string& normal_model) {
+  if (r.has("tangential_model"))
+    o.tangential = r.choice("tangential_model", {"mindlin", "none"}, std::string("mindlin")) == "none"
+                       ? TangentialModel::none
+                       : TangentialModel::mindlin;
+  if (r.has("rolling_resistance"))
+    o.rolling = rolling_model_named(
+        r.choice("rolling_resistance", {"none", "constant_torque", "elastic_plastic"}, std::string("none")));
+  const std::string cohesion = r.choice("cohesion", {"none", "jkr"}, std::string("none"));
+  if (cohesion == "jkr") {
+    if (normal_model != "hertz")
+      r.fail("cohesion", "\"jkr\" is a cohesive Hertz contact: it cannot be combined with normal_model = \"" +
+                             normal_model + "\"");
+    if (!r.has("surface_energy"))
+      r.fail("cohesion", "\"jkr\" needs surface_energy, the surface energy gamma of each surface in J/m^2");
+    o.surface_energy = r.number("surface_energy", std::nullopt, positive());
+  } else if (r.has("surface_energy")) {
+    r.fail("surface_energy", "is JKR cohesion's: set cohesion = \"jkr\" too, or remove it");
+  }
+}
+
 void read_pairs(TableReader& top, DemCase& c, const MaterialIndex& index) {
   const toml::array* list = top.table_array("pair");
   if (!list) return;
@@ -85,6 +115,7 @@ void read_pairs(TableReader& top, DemCase& c, const MaterialIndex& index) {
       r.fail("normal_stiffness", "is the linear model's: set normal_model = \"linear\" too, or remove it "
                                  "(Hertz takes its stiffness from the materials' moduli)");
     }
+    read_pair_sub_models(r, o, model);
     r.finish();
     c.overrides.push_back(o);
   }
@@ -503,9 +534,7 @@ void read_contact(TableReader& top, DemCase& c) {
   TableReader r(*t, c.file, "[contact]");
   const std::string rolling =
       r.choice("rolling_resistance", {"none", "constant_torque", "elastic_plastic"}, std::string("none"));
-  c.settings.contact.rolling = rolling == "none"              ? RollingModel::none
-                               : rolling == "constant_torque" ? RollingModel::constant_torque
-                                                              : RollingModel::elastic_plastic;
+  c.settings.contact.rolling = rolling_model_named(rolling);
   c.settings.contact.rolling_damping = r.number("rolling_damping", 0.3, non_negative());
   c.settings.contact.allow_attraction = r.boolean("attractive_normal_force", false);
   c.settings.contact.rolling_limit_elastic =
@@ -631,6 +660,32 @@ static void limit_step_by_linear_contacts(const toml::table& root, DemCase& c, d
                               c.file, b.line, b.column, user_dt, contact, which, limit));
 }
 
+// JKR [[pair]]s (docs/case-file.md): not with a [[mesh]] of either
+// material, and a breaking gap below the neighbour skin (DemSystem checks
+// the same; here the message can name the key).
+static void check_cohesive_pairs(const toml::table& root, const DemCase& c, double largest_diameter) {
+  const std::vector<PairProperties> table = pair_table(c.materials, c.overrides);
+  const std::size_t nm = c.materials.size();
+  for (std::size_t k = 0; k < c.overrides.size(); ++k) {
+    const PairOverride& o = c.overrides[k];
+    if (!o.surface_energy) continue;
+    const auto& b = root["pair"][k]["cohesion"].node()->source().begin;
+    const std::string where = fmt::format("{}:{}:{}: [[pair]] #{} cohesion", c.file, b.line, b.column, k + 1);
+    for (const TriangleMesh& m : c.settings.meshes)
+      if (m.material == o.material_a || m.material == o.material_b)
+        throw CaseError(fmt::format("{}: JKR cohesion with a triangle mesh is not supported ([[mesh]] \"{}\" is of "
+                                    "material \"{}\"); use planar or cylindrical [[wall]]s, or no cohesion",
+                                    where, m.name, c.materials[std::size_t(m.material)].name));
+    const PairProperties& p = table[std::size_t(o.material_a) * nm + std::size_t(o.material_b)];
+    const double gap = contact_reach(p, 0.5 * largest_diameter);  // R* is at most the largest radius
+    if (!(gap < c.settings.skin))
+      throw CaseError(fmt::format("{}: a contact of the largest spheres breaks at a gap of {:.3g} m, not less than "
+                                  "the neighbour skin {:.3g} m; set a larger [neighbor] skin or a smaller "
+                                  "surface_energy",
+                                  where, gap, c.settings.skin));
+  }
+}
+
 // A run of no step, or of more than any run could finish, is refused before
 // it starts, naming the key that sets the step, or what sets the automatic
 // one.
@@ -679,6 +734,7 @@ DemCase read_dem_case(const std::string& path) {
   for (double r : c.particles.radius) largest = std::fmax(largest, 2.0 * r);
   for (const InsertionSpec& s : c.settings.insertions) largest = std::fmax(largest, 2.0 * s.size.max_radius());
   read_neighbor(top, c, largest);
+  check_cohesive_pairs(root, c, largest);
   read_output(top, c);
   read_coupling(top, c);
   read_link(top, c);
