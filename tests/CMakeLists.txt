@@ -5,6 +5,7 @@ add_executable(winnow_tests
   test_rolling.cpp
   test_linear_contact.cpp
   test_jkr_cohesion.cpp
+  test_wall_contacts.cpp
   test_conservation.cpp
   test_neighbor_search.cpp
   test_case_file.cpp

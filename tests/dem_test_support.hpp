@@ -1,6 +1,7 @@
 #pragma once
 // Builders for DEM verification tests: materials, walls and small scenes.
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <utility>
 #include <vector>
@@ -66,6 +67,17 @@ inline Momentum momentum(const HostParticles& p) {
     m.scale += p.mass[i] * norm(p.vel[i]);
   }
   return m;
+}
+
+// The two states' positions, velocities, spins and forces are the same bits
+// (restarts, rebuilds and kernel variants that must change nothing).
+inline bool same_particle_bits(const HostParticles& a, const HostParticles& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::memcmp(&a.pos[i], &b.pos[i], sizeof(Vec3)) || std::memcmp(&a.vel[i], &b.vel[i], sizeof(Vec3)) ||
+        std::memcmp(&a.omega[i], &b.omega[i], sizeof(Vec3)) || std::memcmp(&a.force[i], &b.force[i], sizeof(Vec3)))
+      return false;
+  return true;
 }
 
 inline double sphere_mass(double density, double r) { return density * 4.0 / 3.0 * pi * r * r * r; }

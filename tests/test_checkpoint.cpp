@@ -47,15 +47,6 @@ Scene pour() {
   return s;
 }
 
-bool bitwise_equal(const HostParticles& a, const HostParticles& b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (std::memcmp(&a.pos[i], &b.pos[i], sizeof(Vec3)) || std::memcmp(&a.vel[i], &b.vel[i], sizeof(Vec3)) ||
-        std::memcmp(&a.omega[i], &b.omega[i], sizeof(Vec3)) || std::memcmp(&a.force[i], &b.force[i], sizeof(Vec3)))
-      return false;
-  return true;
-}
-
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
@@ -96,7 +87,7 @@ TEST(Checkpoint, RestartAtStepKEndsBitIdentical) {
   EXPECT_GT(straight.neighbors().rebuild_count(), 5);
   EXPECT_GT(straight.diagnostics().particle_contacts, 300);
   EXPECT_EQ(second.time(), straight.time());
-  EXPECT_TRUE(bitwise_equal(straight.particles_by_id(), second.particles_by_id()));
+  EXPECT_TRUE(same_particle_bits(straight.particles_by_id(), second.particles_by_id()));
   EXPECT_EQ(second.neighbors().rebuild_count(), straight.neighbors().rebuild_count());
 }
 
@@ -211,7 +202,7 @@ TEST(Checkpoint, RestartThroughTheRunDriver) {
   const DemState a = read_checkpoint(straight.output_directory + "/checkpoint.wnc");
   const DemState b = read_checkpoint(second.output_directory + "/checkpoint.wnc");
   EXPECT_EQ(a.steps, b.steps);
-  EXPECT_TRUE(bitwise_equal(a.particles, b.particles));
+  EXPECT_TRUE(same_particle_bits(a.particles, b.particles));
   EXPECT_EQ(r.frames, 4);  // t = 0, 0.02 (first run), 0.04, 0.05 (restarted run)
   const std::string pvd = slurp(second.output_directory + "/particles.pvd");
   EXPECT_NE(pvd.find("particles_000001.vtp"), std::string::npos) << pvd;

@@ -28,6 +28,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <random>
 
 #include "dem/contact_law.hpp"
 #include "dem/material.hpp"
@@ -348,4 +349,53 @@ TEST(JkrCohesion, SystemRefusesWhatItCannotHold) {
     s.settings.skin = 1e-5;
   });
   EXPECT_NE(skin.find("not less than the neighbour skin"), std::string::npos) << skin;
+}
+
+// The run's uniform law (contact_law.hpp, UniformLaw): found when every pair
+// shares Hertz-Mindlin, Mindlin tangential, no cohesion and one rolling
+// model; the kernels compiled for it give the same bits as the general
+// ones, which a pair of another law elsewhere in the table selects.
+TEST(ContactSubModels, UniformLawKernelsAreTheGeneralOnesForThatLaw) {
+  const Material m = material(1e7, 0.3, 2700.0, 0.6, 0.5, 0.05);
+  for (RollingModel rolling : {RollingModel::none, RollingModel::constant_torque, RollingModel::elastic_plastic}) {
+    const std::vector<PairProperties> t = pair_table({m, m}, {}, rolling);
+    EXPECT_EQ(int(uniform_law_of(t.data(), t.size())), int(rolling));
+  }
+  PairOverride linear;
+  linear.material_a = linear.material_b = 1;
+  linear.linear_stiffness = 1e3;
+  const std::vector<PairProperties> mixed = pair_table({m, m}, {linear});
+  EXPECT_EQ(uniform_law_of(mixed.data(), mixed.size()), UniformLaw::any);
+  PairOverride cdt;
+  cdt.material_a = 0;
+  cdt.material_b = 1;
+  cdt.rolling = RollingModel::constant_torque;
+  const std::vector<PairProperties> two_rolling = pair_table({m, m}, {cdt});
+  EXPECT_EQ(uniform_law_of(two_rolling.data(), two_rolling.size()), UniformLaw::any);
+
+  auto run = [&](RollingModel rolling, bool general) {
+    Scene s;
+    s.materials = {m, m};  // the second, unused by the spheres, makes the table mixed when general
+    if (general) s.overrides = {linear};
+    s.settings.contact.rolling = rolling;
+    s.settings.gravity = {0, 0, -9.81};
+    s.settings.time_step = 2e-6;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-0.05, 0.05);
+    for (int i = 0; i < 5; ++i)
+      for (int j = 0; j < 5; ++j)
+        for (int k = 0; k < 5; ++k)
+          s.add_sphere({4.4e-3 * (i + 0.5), 4.4e-3 * (j + 0.5), 4.4e-3 * (k + 0.5)}, {u(rng), u(rng), u(rng)}, 2e-3);
+    for (Vec3 n : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}}) {
+      s.walls.push_back(plane({0, 0, 0}, n, 0));
+      s.walls.push_back(plane({0.022, 0.022, 0.2}, n, 0));
+    }
+    DemSystem sys = s.make();
+    sys.run(10000);  // 20 ms: the spheres meet each other and the walls
+    EXPECT_GT(sys.diagnostics().particle_contacts, 10);
+    return sys.particles_by_id();
+  };
+  for (RollingModel rolling : {RollingModel::none, RollingModel::constant_torque, RollingModel::elastic_plastic}) {
+    EXPECT_TRUE(same_particle_bits(run(rolling, false), run(rolling, true))) << "rolling model " << int(rolling);
+  }
 }

@@ -35,9 +35,47 @@ WINNOW_HD_INLINE const PairProperties& wall_pair(const ForceContext& c, const Pa
   return c.pair_table[std::size_t(v.material[i]) * c.n_materials + w.material];
 }
 
+// Particle i's contacts with the walls, its springs and touched-walls mask
+// in `slot`: adds their forces and torques to f and t.
+template <UniformLaw U>
+WINNOW_HD_INLINE void add_wall_contacts(const ForceContext& c, const ParticleView& v, std::size_t i,
+                                        std::size_t slot, Vec3& f, Vec3& t) {
+  const WallContactsView wc = c.wall_contacts;
+  const double ri = v.radius[i];
+  const std::uint64_t was_active = wc.active[slot];
+  const bool cohesive = U == UniformLaw::any && c.cohesive;  // a uniform law has no cohesion
+  std::uint64_t active = 0;
+  for (int w = 0; w < wc.n_walls; ++w) {
+    ContactHistory& h = wc.history[slot * std::size_t(wc.n_walls) + std::size_t(w)];
+    const std::uint64_t bit = w < 64 ? (std::uint64_t(1) << w) : 0;
+    const Wall& wall = c.walls[w];
+    Vec3 nrm;
+    double overlap;
+    bool touches = wall_contact(wall, v.pos[i], ri, nrm, overlap);
+    if (!touches && cohesive && (was_active & bit))
+      touches = held_at_wall(wall, wall_pair(c, v, i, wall), v.pos[i], ri, nrm, overlap);
+    if (!touches) {
+      if (bit == 0 || (was_active & bit)) h = ContactHistory{};
+      continue;
+    }
+    active |= bit;
+    const Vec3 at = v.pos[i] - (ri - overlap) * nrm;  // the contact point on the wall
+    const ContactGeometry g = wall_geometry(nrm, overlap, v.vel[i], v.omega[i], ri, v.mass[i],
+                                            wall_surface_velocity(wall, at), wall_angular_velocity(wall));
+    const ContactForce cf = contact_force<U>(g, wall_pair(c, v, i, wall), c.settings, c.dt, h);
+    f += cf.normal_force + cf.tangential_force;
+    t += ri * -cross(nrm, cf.tangential_force) + cf.rolling_torque;
+  }
+  wc.active[slot] = active;
+}
+
 }  // namespace
 
-void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& ctx) {
+// The pair kernel for the run's uniform law U (or `any`). A template of
+// external linkage: CUDA's extended lambdas may not live in functions of
+// internal linkage.
+template <UniformLaw U>
+void compute_pair_forces_as(Particles& p, NeighborList& list, const ForceContext& ctx) {
   const ParticleView v = p.view();
   const int* rows = list.row_start.data();
   const int* part = list.partner.data();
@@ -53,6 +91,7 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
     const Vec3 xi = v.pos[i];
     const double ri = v.radius[i];
     const PairProperties* props_i = c.pair_table + std::size_t(v.material[i]) * c.n_materials;
+    const bool cohesive = U == UniformLaw::any && c.cohesive;  // a register: the stores below may alias the closure
     Vec3 f_sum, t_sum;  // i's own row, summed here; partners get slots
     for (int k = rows[i]; k < rows[i + 1]; ++k) {
       const int j = part[k];
@@ -60,7 +99,7 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
       const double rsum = ri + v.radius[j];
       const double dist2 = norm2(d);
       if (dist2 >= rsum * rsum &&
-          !(c.cohesive && touching[k] && held_apart(props_i[v.material[j]], ri, v.radius[j], dist2))) {
+          !(cohesive && touching[k] && held_apart(props_i[v.material[j]], ri, v.radius[j], dist2))) {
         if (touching[k]) {  // contact just ended: springs and forces go to zero
           shear[k] = fj[slot[k]] = tj[slot[k]] = Vec3{};
           if (rolling_spring) rolling[k] = Vec3{};
@@ -74,7 +113,7 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
       const ContactGeometry g = pair_geometry(n, rsum - dist, v.vel[i], v.vel[j], v.omega[i], v.omega[j], ri,
                                               v.radius[j], v.mass[i], v.mass[j]);
       ContactHistory h{shear[k], rolling_spring ? rolling[k] : Vec3{}};
-      const ContactForce f = contact_force(g, props_i[v.material[j]], c.settings, c.dt, h);
+      const ContactForce f = contact_force<U>(g, props_i[v.material[j]], c.settings, c.dt, h);
       shear[k] = h.shear;
       if (rolling_spring) rolling[k] = h.rolling_torque;
       // F_t acts at i's contact point -R_i n and, reversed, at j's +R_j n:
@@ -92,7 +131,8 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
   });
 }
 
-void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& ctx) {
+template <UniformLaw U>
+void sum_particle_forces_as(Particles& p, NeighborList& list, const ForceContext& ctx) {
   const ParticleView v = p.view();
   const int* rev_rows = list.reverse_start.data();
   const Vec3* fj = list.force_on_j.data();
@@ -109,30 +149,9 @@ void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& c
       t += tj[q];
     }
     const WallContactsView wc = c.wall_contacts;
-    const std::uint64_t was_active = wc.active[i];
-    std::uint64_t active = 0;
-    for (int w = 0; w < wc.n_walls; ++w) {
-      ContactHistory& h = wc.history[std::size_t(w) * n + i];
-      const std::uint64_t bit = w < 64 ? (std::uint64_t(1) << w) : 0;
-      const Wall& wall = c.walls[w];
-      Vec3 nrm;
-      double overlap;
-      bool touches = wall_contact(wall, v.pos[i], ri, nrm, overlap);
-      if (!touches && c.cohesive && (was_active & bit))
-        touches = held_at_wall(wall, wall_pair(c, v, i, wall), v.pos[i], ri, nrm, overlap);
-      if (!touches) {
-        if (bit == 0 || (was_active & bit)) h = ContactHistory{};
-        continue;
-      }
-      active |= bit;
-      const Vec3 at = v.pos[i] - (ri - overlap) * nrm;  // the contact point on the wall
-      const ContactGeometry g = wall_geometry(nrm, overlap, v.vel[i], v.omega[i], ri, v.mass[i],
-                                              wall_surface_velocity(wall, at), wall_angular_velocity(wall));
-      const ContactForce cf = contact_force(g, wall_pair(c, v, i, wall), c.settings, c.dt, h);
-      f += cf.normal_force + cf.tangential_force;
-      t += ri * -cross(nrm, cf.tangential_force) + cf.rolling_torque;
-    }
-    wc.active[i] = active;
+    // A particle without a slot has no wall within reach until the next rebuild.
+    const int slot = wc.slot[i];
+    if (slot >= 0) add_wall_contacts<U>(c, v, i, std::size_t(slot), f, t);
     if (wc.mesh_slots) {
       const MeshParticle mp{v.pos[i], v.vel[i], v.omega[i], ri, v.mass[i],
                             c.pair_table + std::size_t(v.material[i]) * c.n_materials};
@@ -142,6 +161,35 @@ void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& c
     v.torque[i] = t;
     if (c.half_kick > 0.0) half_kick(v.vel[i], v.omega[i], f, t, v.mass[i], ri, c.half_kick);
   });
+}
+
+// The run's uniform law, resolved once (DemSystem), picks the kernels'
+// instantiation: with one law for every pair no contact chooses its model.
+template <template <UniformLaw> class Kernel>
+void with_law(UniformLaw law, Particles& p, NeighborList& list, const ForceContext& ctx) {
+  switch (law) {
+    case UniformLaw::hertz_mindlin: return Kernel<UniformLaw::hertz_mindlin>::run(p, list, ctx);
+    case UniformLaw::hertz_mindlin_cdt: return Kernel<UniformLaw::hertz_mindlin_cdt>::run(p, list, ctx);
+    case UniformLaw::hertz_mindlin_epsd: return Kernel<UniformLaw::hertz_mindlin_epsd>::run(p, list, ctx);
+    default: return Kernel<UniformLaw::any>::run(p, list, ctx);
+  }
+}
+
+template <UniformLaw U>
+struct PairForces {
+  static void run(Particles& p, NeighborList& list, const ForceContext& ctx) { compute_pair_forces_as<U>(p, list, ctx); }
+};
+template <UniformLaw U>
+struct ParticleForces {
+  static void run(Particles& p, NeighborList& list, const ForceContext& ctx) { sum_particle_forces_as<U>(p, list, ctx); }
+};
+
+void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& ctx) {
+  with_law<PairForces>(ctx.uniform_law, p, list, ctx);
+}
+
+void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& ctx) {
+  with_law<ParticleForces>(ctx.uniform_law, p, list, ctx);
 }
 
 }  // namespace winnow

@@ -30,6 +30,9 @@ struct ForceContext {
   // Resolved once per run, so other runs pay one predicted branch per pair
   // that has just parted.
   bool cohesive = false;
+  // The law every pair shares, if one does (contact_law.hpp, UniformLaw):
+  // the kernels are then the ones compiled for it.
+  UniformLaw uniform_law = UniformLaw::any;
 };
 
 // Pair contacts: each particle's own row summed into its force/torque, the

@@ -11,6 +11,8 @@
 // The tangential spring xi is rotated into the current contact plane each step;
 // when |F_t| would exceed mu |F_n| the force is truncated to the Coulomb limit
 // and the spring reset to match it, so |F_t| <= mu |F_n| always holds.
+#include <cstddef>
+
 #include "core/hd.hpp"
 #include "core/vec3.hpp"
 #include "dem/pair_properties.hpp"
@@ -86,20 +88,35 @@ WINNOW_HD_INLINE Vec3 tangential_force(const ContactGeometry& g, const PairPrope
   return ft;
 }
 
-// Rolling resistance of the pair's model. `kn_secant` is the normal
-// stiffness the elastic-plastic spring scales with, `elastic_force` the
-// elastic part of the normal force and `normal_magnitude` the whole of it.
+// The sub-models every pair of a run shares, when they do: Hertz-Mindlin
+// without cohesion and one rolling model. DemSystem resolves it once per
+// run and the pair kernel is compiled for it, so its contacts make no
+// choice of model; `any` chooses per contact (PairProperties).
+enum class UniformLaw : int {
+  any = -1,
+  hertz_mindlin = 0,            // rolling none
+  hertz_mindlin_cdt = 1,        // constant_torque
+  hertz_mindlin_epsd = 2,       // elastic_plastic
+};
+
+// Rolling resistance of the pair's model (kRolling >= 0: that RollingModel,
+// known at compile time). `kn_secant` is the normal stiffness the
+// elastic-plastic spring scales with, `elastic_force` the elastic part of
+// the normal force and `normal_magnitude` the whole of it.
+template <int kRolling = -1>
 WINNOW_HD_INLINE Vec3 rolling_torque(const ContactGeometry& g, const PairProperties& p,
                                      const ContactSettings& s, double kn_secant, double elastic_force,
                                      double normal_magnitude, double dt, Vec3& spring) {
+  const RollingModel model = kRolling >= 0 ? RollingModel(kRolling) : p.rolling_model;
+  if (model == RollingModel::none) return Vec3{};
   const Vec3 wr = g.relative_omega - dot(g.relative_omega, g.normal) * g.normal;
   const double normal_force = s.rolling_limit_elastic ? fabs(elastic_force) : fabs(normal_magnitude);
   const double limit = p.rolling_friction * g.r_eff * normal_force;
-  if (p.rolling_model == RollingModel::constant_torque) {
+  if (model == RollingModel::constant_torque) {
     const double w = norm(wr);
     return w > 0.0 ? (-limit / w) * wr : Vec3{};
   }
-  if (p.rolling_model == RollingModel::elastic_plastic) {
+  if (model == RollingModel::elastic_plastic) {
     // Ai et al. (2011), Eqs. 13-17: k_r = 2.25 k_n mu_r^2 R*^2 with k_n the
     // secant Hertz stiffness F_el/overlap.
     const double kr = 2.25 * kn_secant * p.rolling_friction * p.rolling_friction * g.r_eff * g.r_eff;
@@ -133,7 +150,9 @@ struct NormalLaw {
 
 // What every normal law shares, given its NormalLaw: the damped normal
 // force, the tangential history (unless the pair has none) and the rolling
-// resistance. Updates the history springs.
+// resistance. Updates the history springs. kRolling >= 0: the rolling
+// model and Mindlin's tangential force, known at compile time.
+template <int kRolling = -1>
 WINNOW_HD_INLINE ContactForce spring_dashpot_contact(const ContactGeometry& g, const PairProperties& p,
                                                      const ContactSettings& s, double dt, ContactHistory& h,
                                                      const NormalLaw& law) {
@@ -145,9 +164,9 @@ WINNOW_HD_INLINE ContactForce spring_dashpot_contact(const ContactGeometry& g, c
   ContactForce out;
   out.normal_magnitude = fn;
   out.normal_force = fn * g.normal;
-  if (p.tangential_model == TangentialModel::mindlin)
+  if (kRolling >= 0 || p.tangential_model == TangentialModel::mindlin)
     out.tangential_force = tangential_force(g, p, law.kt, law.gt, fn + law.friction_offset, vt, dt, h.shear);
-  out.rolling_torque = rolling_torque(g, p, s, law.kn, law.elastic_force, fn, dt, h.rolling_torque);
+  out.rolling_torque = rolling_torque<kRolling>(g, p, s, law.kn, law.elastic_force, fn, dt, h.rolling_torque);
   return out;
 }
 
@@ -225,20 +244,38 @@ WINNOW_HD_INLINE NormalLaw jkr_law(const ContactGeometry& g, const PairPropertie
 }
 
 // Forces of one contact of the pair (PairProperties' sub-models); updates
-// the history springs. A case's pairs mostly share one law, so the branches
-// are predicted; the settled-bed benchmark measures what they cost
-// (docs/performance.md). `overlap` > 0, or for a JKR pair held since it
-// touched, above jkr_break_overlap().
+// the history springs. The settled-bed benchmark measures what choosing
+// per contact costs (docs/performance.md). `overlap` > 0, or for a JKR pair held since it
+// touched, above jkr_break_overlap(). U: the run's uniform law, if any
+// (then no choice is made here).
+template <UniformLaw U = UniformLaw::any>
 WINNOW_HD_INLINE ContactForce contact_force(const ContactGeometry& g, const PairProperties& p,
                                             const ContactSettings& s, double dt, ContactHistory& h) {
   NormalLaw law;
-  if (p.cohesion == CohesionModel::jkr)
-    law = jkr_law(g, p);
-  else if (p.normal_model == NormalModel::linear)
-    law = linear_law(g, p, s);
-  else
+  if constexpr (U != UniformLaw::any) {
     law = hertz_law(g, p, s);
-  return spring_dashpot_contact(g, p, s, dt, h, law);
+  } else if (p.cohesion == CohesionModel::jkr) {
+    law = jkr_law(g, p);
+  } else if (p.normal_model == NormalModel::linear) {
+    law = linear_law(g, p, s);
+  } else {
+    law = hertz_law(g, p, s);
+  }
+  constexpr int kRolling = U == UniformLaw::any ? -1 : int(U);
+  return spring_dashpot_contact<kRolling>(g, p, s, dt, h, law);
+}
+
+// The law all n_pairs pairs of a table share, or `any`.
+inline UniformLaw uniform_law_of(const PairProperties* pairs, std::size_t n_pairs) {
+  if (n_pairs == 0) return UniformLaw::any;
+  const RollingModel rolling = pairs[0].rolling_model;
+  for (std::size_t k = 0; k < n_pairs; ++k) {
+    const PairProperties& p = pairs[k];
+    if (p.normal_model != NormalModel::hertz || p.cohesion != CohesionModel::none ||
+        p.tangential_model != TangentialModel::mindlin || p.rolling_model != rolling)
+      return UniformLaw::any;
+  }
+  return UniformLaw(int(rolling));
 }
 
 // How far apart (a gap > 0) a contact that touched may be and still hold:

@@ -24,8 +24,11 @@ struct NeighborListState {
 
 struct WallContactsState {
   int n_walls = 0;
-  std::vector<ContactHistory> history;
-  std::vector<std::uint64_t> active;
+  // Per particle: its slot, or -1 (dem/wall_contacts.hpp). Empty in a
+  // checkpoint of before slots, which held a slot per particle.
+  std::vector<int> slot;
+  std::vector<ContactHistory> history;  // n_walls per slot
+  std::vector<std::uint64_t> active;    // per slot
   std::vector<MeshContactSlot> mesh_slots;  // kMeshContactSlots per particle, or none without meshes
 };
 

@@ -16,6 +16,7 @@ DemStateView view_of(const DemState& s) {
   for_each_list_field(s.list, [&](const char* section, const auto& field, ListFieldLength) {
     v.list.push_back({section, StateArray::of(field)});
   });
+  v.wall_slot = StateArray::of(s.walls.slot);
   v.wall_history = StateArray::of(s.walls.history);
   v.wall_active = StateArray::of(s.walls.active);
   v.mesh_slots = StateArray::of(s.walls.mesh_slots);

@@ -25,6 +25,7 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
   outlet_totals_.mass.assign(settings_.outlets.size(), 0.0);
   const std::vector<PairProperties> pairs = pair_table(materials_, overrides, settings_.contact.rolling);
   check_cohesive_pairs(pairs, largest_radius(particles));
+  uniform_law_ = uniform_law_of(pairs.data(), pairs.size());
   pair_table_.assign(pairs);
   for (const Wall& w : walls_) walls_move_ = walls_move_ || w.motion.moves();
   for (const TriangleMesh& m : settings_.meshes)
@@ -48,7 +49,7 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
 ForceContext DemSystem::context(double dt, double half_kick) {
   return ForceContext{pair_table_.data(), int(materials_.size()), walls_device_.data(), wall_contacts_.view(),
                       meshes_.view(),     settings_.contact,      settings_.gravity,    settings_.periodic,
-                      dt,                 half_kick,              cohesive_};
+                      dt,                 half_kick,              cohesive_,            uniform_law_};
 }
 
 // JKR pairs (docs/dem-physics.md, "JKR cohesion"): Hertz's normal law only,
@@ -82,6 +83,7 @@ void DemSystem::check_cohesive_pairs(const std::vector<PairProperties>& pairs, d
 void DemSystem::place_walls(double t) {
   for (std::size_t k = 0; k < walls_.size(); ++k) walls_[k] = place_wall(walls_initial_[k], t);
   walls_device_.assign(walls_);
+  wall_contacts_.set_walls(walls_, walls_move_);
   meshes_.place(t);
 }
 

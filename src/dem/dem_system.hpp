@@ -122,6 +122,7 @@ class DemSystem {
   std::vector<Wall> walls_;
   DeviceArray<PairProperties> pair_table_;
   bool cohesive_ = false;  // some pair is JKR (ForceContext::cohesive)
+  UniformLaw uniform_law_ = UniformLaw::any;  // ForceContext::uniform_law
   DeviceArray<Wall> walls_device_;
   bool walls_move_ = false;  // some wall moves: positions updated every step
   MeshWalls meshes_;

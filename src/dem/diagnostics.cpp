@@ -58,14 +58,15 @@ struct ParticleDiagnostics {
       d.elastic_energy += contact_elastic_energy(pp, r_eff, overlap);
       d.max_overlap_ratio = fmax(d.max_overlap_ratio, overlap / (2.0 * fmin(r, rj)));
     }
-    for (int w = 0; w < c.wall_contacts.n_walls; ++w) {
+    const int slot = c.wall_contacts.slot[i];  // -1: no wall within reach
+    for (int w = 0; slot >= 0 && w < c.wall_contacts.n_walls; ++w) {
       Vec3 n;
       double overlap;
       const PairProperties& pp = props[c.walls[w].material];
       const double reach = c.cohesive ? contact_reach(pp, r) : 0.0;
       if (!wall_contact(c.walls[w], v.pos[i], r + reach, n, overlap)) continue;
       overlap -= reach;
-      const bool was_touching = w < 64 && (c.wall_contacts.active[i] >> w & 1u);
+      const bool was_touching = w < 64 && (c.wall_contacts.active[slot] >> w & 1u);
       if (!counts(overlap, was_touching, pp, r, c.cohesive)) continue;
       ++d.wall_contacts;
       d.elastic_energy += contact_elastic_energy(pp, r, overlap);

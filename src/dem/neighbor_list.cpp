@@ -621,7 +621,7 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
     reverse_slot.resize(0);
   } else {
     bin_and_sort(p, remove, n_keep);
-    walls.permute(order_, n_keep);
+    walls.permute(order_, n_keep, p, skin_);
     count_and_fill(p);
     carry_history(old_row_start, old_partner_id, old_shear, old_rolling, old_touching, p);
     build_reverse(n_keep);

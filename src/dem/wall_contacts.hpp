@@ -1,53 +1,87 @@
 #pragma once
 // Per-particle state of particle-wall contacts: the springs of each
 // (wall, particle) contact and a bit mask of the walls a particle touched
-// last step, so walls it is far from cost no memory traffic.
+// last step. Held only for the particles near a wall: at each
+// neighbour-list rebuild a particle within its radius plus the skin of some
+// wall gets a slot (its springs for every wall and its mask, in a pool of
+// such slots); the others, which cannot reach a wall before the next
+// rebuild (they move less than half the skin), get none and skip the wall
+// tests. With moving walls every particle keeps a slot. In a large bed most
+// particles are far from every wall, so this holds a few per cent of what
+// one set of springs per particle per wall would (docs/performance.md).
 #include <cstdint>
+#include <vector>
 
 #include "core/device_array.hpp"
 #include "dem/contact_law.hpp"
 #include "dem/dem_state.hpp"
 #include "dem/dem_state_view.hpp"
+#include "dem/particles.hpp"
+#include "dem/walls.hpp"
 
 namespace winnow {
 
 struct WallContactsView {
-  ContactHistory* history;  // [wall * n + particle]
-  std::uint64_t* active;    // bit w set: wall w (w < 64) touched the particle last step
+  const int* slot;          // per particle: its slot in the pool, or -1 (no wall within reach)
+  ContactHistory* history;  // [slot * n_walls + wall]
+  std::uint64_t* active;    // per slot: bit w set: wall w (w < 64) touched the particle last step
   int n_walls;
   MeshContactSlot* mesh_slots;  // kMeshContactSlots per particle; null without mesh walls
 };
 
 class WallContacts {
  public:
-  // `meshes`: keep triangle-mesh contact slots too.
+  // `meshes`: keep triangle-mesh contact slots too. Every particle starts
+  // with a slot; the first rebuild keeps those near a wall.
   void reset(std::size_t n_particles, int n_walls, bool meshes = false);
   // Drops every particle, keeping the walls and meshes.
   void clear() { reset(0, n_walls_, meshes_); }
+  // The walls where they are now and whether any moves: rebuilds test the
+  // particles against them (a copy of static walls is kept; with moving
+  // walls every particle keeps a slot, so none is needed).
+  void set_walls(const std::vector<Wall>& walls, bool moving);
   // Follows a re-sort of the particles, new[k] = old[order[k]], keeping the
-  // first n_keep of them.
-  void permute(const DeviceArray<int>& order, std::size_t n_keep);
-  // Makes room for particles appended at the end (no wall contact yet).
+  // first n_keep of them (`p`, already sorted and cut), and gives a slot to
+  // each particle within radius + skin of a wall (or to all, with moving
+  // walls); a particle's springs move to its new slot.
+  void permute(const DeviceArray<int>& order, std::size_t n_keep, const Particles& p, double skin);
+  // Makes room for particles appended at the end (a slot each, no wall contact yet).
   void grow(std::size_t n_particles);
-  WallContactsView view() { return {history.data(), active.data(), n_walls_, meshes_ ? mesh_slots.data() : nullptr}; }
-  WallContactsState save() const { return {n_walls_, history.to_host(), active.to_host(), mesh_slots.to_host()}; }
+  WallContactsView view() {
+    return {slot_.data(), history.data(), active.data(), n_walls_, meshes_ ? mesh_slots.data() : nullptr};
+  }
+  WallContactsState save() const {
+    return {n_walls_, slot_.to_host(), history.to_host(), active.to_host(), mesh_slots.to_host()};
+  }
   // The same, as views of the device arrays (DemSystem::state_view).
   void add_to(DemStateView& v) const {
     v.n_walls = n_walls_;
+    v.wall_slot = StateArray::of(slot_);
     v.wall_history = StateArray::of(history);
     v.wall_active = StateArray::of(active);
     v.mesh_slots = StateArray::of(mesh_slots);
   }
-  // Throws std::invalid_argument if the state does not fit n_particles.
+  // Throws std::invalid_argument if the state does not fit n_particles (a
+  // state without slots is one of before slots: a slot per particle).
   void restore(const WallContactsState& s, std::size_t n_particles);
   int n_walls() const { return n_walls_; }
-  // Building block of permute() (public: CUDA lambdas).
+  // Particles holding a slot now.
+  std::size_t slot_count() const { return active.size(); }
+  // Building blocks of permute() (public: CUDA lambdas).
   void permute_mesh_slots(const DeviceArray<int>& order, std::size_t n_keep);
+  void mark_near_walls(const Particles& p, std::size_t n_keep, double skin, const DeviceArray<int>& order,
+                       DeviceArray<int>& near);
+  void move_slots(const DeviceArray<int>& order, std::size_t n_keep, const DeviceArray<int>& near,
+                  const DeviceArray<int>& new_slot, std::size_t slots);
 
  private:
   int n_walls_ = 0;
   bool meshes_ = false;
   std::size_t n_ = 0;
+  std::vector<Wall> walls_host_;
+  DeviceArray<Wall> walls_;
+  bool walls_move_ = false;
+  DeviceArray<int> slot_;
   DeviceArray<ContactHistory> history;
   DeviceArray<std::uint64_t> active;
   DeviceArray<MeshContactSlot> mesh_slots;

@@ -77,6 +77,7 @@ void write_checkpoint(const std::string& path, const DemStateView& s, std::FILE*
   w.section("p.material", s.material);
   w.section("p.id", s.id);
   for (const DemStateView::ListSection& l : s.list) w.section(l.section, l.array);
+  w.section("w.slot", s.wall_slot);
   w.section("w.history", s.wall_history);
   w.section("w.active", s.wall_active);
   w.section("w.mesh_slots", s.mesh_slots);
@@ -154,6 +155,7 @@ DemState read_checkpoint(const std::string& path) {
   for_each_list_field(l, [&](const char* section, auto& field, ListFieldLength) {
     field = r.get<typename std::decay_t<decltype(field)>::value_type>(section);
   });
+  if (r.has("w.slot")) s.walls.slot = r.get<int>("w.slot");  // absent before slots: one per particle
   s.walls.history = r.get<ContactHistory>("w.history");
   s.walls.active = r.get<std::uint64_t>("w.active");
   s.walls.mesh_slots = r.get<MeshContactSlot>("w.mesh_slots");
