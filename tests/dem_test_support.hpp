@@ -3,10 +3,12 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <random>
 #include <utility>
 #include <vector>
 
 #include "dem/dem_system.hpp"
+#include "dem/time_step.hpp"
 
 namespace winnow::test {
 
@@ -107,6 +109,31 @@ struct Scene {
     return DemSystem(particles, walls, materials, overrides, s);
   }
 };
+
+// Frictional spheres of 2 mm with elastic-plastic rolling, an n x n x n
+// lattice (spacing 4.4 mm) with random velocities up to 0.05 m/s per axis
+// (seeded), falling in a box of six planes (the top at z = top): contacts
+// with history, wall contacts and list rebuilds all happen.
+inline Scene lattice_in_a_box(int n, unsigned seed, double top) {
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 2700.0, 0.6, 0.5, 0.05));
+  s.settings.contact.rolling = RollingModel::elastic_plastic;
+  s.settings.gravity = {0, 0, -9.81};
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-0.05, 0.05);
+  const double r = 2e-3, spacing = 4.4e-3;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k)
+        s.add_sphere({spacing * (i + 0.5), spacing * (j + 0.5), spacing * (k + 0.5)}, {u(rng), u(rng), u(rng)}, r);
+  for (Vec3 nrm : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}}) {
+    s.walls.push_back(plane({0, 0, 0}, nrm, 0));
+    s.walls.push_back(plane({n * spacing, n * spacing, top}, nrm, 0));
+  }
+  s.settings.time_step = 0.2 * rayleigh_time(s.materials[0], r);
+  s.settings.skin = 0.4e-3;
+  return s;
+}
 
 // Elastic Hertz impact at relative normal speed v (Johnson 1985):
 // d_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5), F_max = 4/3 E* sqrt(R*) d_max^(3/2),

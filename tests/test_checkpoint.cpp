@@ -24,28 +24,9 @@ std::string scratch_file(const std::string& name) {
   return (dir / name).string();
 }
 
-// Frictional spheres with elastic-plastic rolling poured into a box: contacts
-// with history, wall contacts and list rebuilds all happen.
-Scene pour() {
-  Scene s;
-  s.materials.push_back(material(1e7, 0.3, 2700.0, 0.6, 0.5, 0.05));
-  s.settings.contact.rolling = RollingModel::elastic_plastic;
-  s.settings.gravity = {0, 0, -9.81};
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-0.05, 0.05);
-  const double r = 2e-3, spacing = 4.4e-3;
-  for (int i = 0; i < 7; ++i)
-    for (int j = 0; j < 7; ++j)
-      for (int k = 0; k < 7; ++k)
-        s.add_sphere({spacing * (i + 0.5), spacing * (j + 0.5), spacing * (k + 0.5)}, {u(rng), u(rng), u(rng)}, r);
-  for (Vec3 n : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}}) {
-    s.walls.push_back(plane({0, 0, 0}, n, 0));
-    s.walls.push_back(plane({7 * spacing, 7 * spacing, 0.1}, n, 0));
-  }
-  s.settings.time_step = 0.2 * rayleigh_time(s.materials[0], r);
-  s.settings.skin = 0.4e-3;
-  return s;
-}
+// The poured box of dem_test_support.hpp: contacts with history, wall
+// contacts and list rebuilds all happen.
+Scene pour() { return lattice_in_a_box(7, 5, 0.1); }
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -7,9 +7,7 @@
 // (a slot per particle, springs stored wall by wall) continues bit for bit.
 #include <gtest/gtest.h>
 
-#include <random>
 
-#include "dem/time_step.hpp"
 #include "dem_test_support.hpp"
 
 using namespace winnow;
@@ -17,36 +15,17 @@ using namespace winnow::test;
 
 namespace {
 
-constexpr double kRadius = 2e-3, kSpacing = 4.4e-3;
-
-// Frictional spheres with elastic-plastic rolling falling in a box of six
-// planes, 8 x 8 x 8 of them: wall contacts with springs, and most spheres
-// far from every wall. `moving`: the planes given a rigid motion of zero
-// speed about an axis through their point (so every particle keeps a slot).
+// dem_test_support.hpp's lattice in a box, 8 x 8 x 8 spheres: wall
+// contacts with springs, and most spheres far from every wall. `moving`:
+// the planes given a rigid motion of zero speed about an axis through
+// their point (so every particle keeps a slot).
 Scene box_of_spheres(bool moving = false) {
-  Scene s;
-  s.materials.push_back(material(1e7, 0.3, 2700.0, 0.6, 0.5, 0.05));
-  s.settings.contact.rolling = RollingModel::elastic_plastic;
-  s.settings.gravity = {0, 0, -9.81};
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<double> u(-0.05, 0.05);
-  const int n = 8;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k)
-        s.add_sphere({kSpacing * (i + 0.5), kSpacing * (j + 0.5), kSpacing * (k + 0.5)},
-                     {u(rng), u(rng), u(rng)}, kRadius);
-  for (Vec3 nrm : {Vec3{1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, 0, 1}}) {
-    s.walls.push_back(plane({0, 0, 0}, nrm, 0));
-    s.walls.push_back(plane({n * kSpacing, n * kSpacing, 0.2}, nrm, 0));
-  }
+  Scene s = lattice_in_a_box(8, 11, 0.2);
   if (moving)
     for (Wall& w : s.walls) {
       w.motion.omega = {0, 0, 1e-150};  // moves() is true; the pose changes by 1e-153, below any digit that counts
       w.motion.pivot = w.point;
     }
-  s.settings.time_step = 0.2 * rayleigh_time(s.materials[0], kRadius);
-  s.settings.skin = 0.4e-3;
   return s;
 }
 
