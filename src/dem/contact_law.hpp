@@ -219,11 +219,14 @@ WINNOW_HD_INLINE double jkr_contact_radius(double overlap, double r_eff, double 
   return x * x;
 }
 
-// The overlap (negative) at which a JKR contact breaks: the least value of
-// (1), where dd/da = 0, at a_b = (pi gamma R*^2 / (4 E*))^(1/3); d_b is (1)
-// there, -3 (pi gamma / E*)^(2/3) R*^(1/3) / 4^(2/3)... computed from (1).
+// Where a JKR contact breaks: the contact radius at the least overlap (1)
+// allows (dd/da = 0), a_b = (pi gamma R*^2 / (4 E*))^(1/3), and that
+// overlap d_b, (1) at a_b (negative).
+WINNOW_HD_INLINE double jkr_break_radius(double r_eff, double jkr_length) {
+  return cbrt(0.25 * jkr_length * jkr_length * r_eff * r_eff);
+}
 WINNOW_HD_INLINE double jkr_break_overlap(double r_eff, double jkr_length) {
-  const double a = cbrt(0.25 * jkr_length * jkr_length * r_eff * r_eff);
+  const double a = jkr_break_radius(r_eff, jkr_length);
   return a * a / r_eff - 2.0 * jkr_length * sqrt(a);
 }
 
@@ -244,10 +247,10 @@ WINNOW_HD_INLINE NormalLaw jkr_law(const ContactGeometry& g, const PairPropertie
 }
 
 // Forces of one contact of the pair (PairProperties' sub-models); updates
-// the history springs. The settled-bed benchmark measures what choosing
-// per contact costs (docs/performance.md). `overlap` > 0, or for a JKR pair held since it
+// the history springs. `overlap` > 0, or for a JKR pair held since it
 // touched, above jkr_break_overlap(). U: the run's uniform law, if any
-// (then no choice is made here).
+// (then no choice is made here; docs/performance.md measures what choosing
+// per contact costs).
 template <UniformLaw U = UniformLaw::any>
 WINNOW_HD_INLINE ContactForce contact_force(const ContactGeometry& g, const PairProperties& p,
                                             const ContactSettings& s, double dt, ContactHistory& h) {
@@ -302,9 +305,8 @@ WINNOW_HD_INLINE double jkr_potential(const PairProperties& p, double r_eff, dou
 // breaking point, U(a) - U(a_b). Negative in the adhesive well; 0 where the
 // contact breaks.
 WINNOW_HD_INLINE double jkr_elastic_energy(const PairProperties& p, double r_eff, double overlap) {
-  const double a_b = cbrt(0.25 * p.jkr_length * p.jkr_length * r_eff * r_eff);
   const double a = jkr_contact_radius(overlap, r_eff, p.jkr_length);
-  return jkr_potential(p, r_eff, a) - jkr_potential(p, r_eff, a_b);
+  return jkr_potential(p, r_eff, a) - jkr_potential(p, r_eff, jkr_break_radius(r_eff, p.jkr_length));
 }
 
 // Elastic energy of a contact of the pair's law: Hertz's, k_n d^2 / 2, or JKR's potential.

@@ -84,7 +84,8 @@ std::vector<PairProperties> pair_table(const std::vector<Material>& materials,
   const int n = static_cast<int>(materials.size());
   std::vector<PairProperties> table(std::size_t(n) * n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) table[std::size_t(i) * n + j] = combine(materials[i], materials[j], overrides, i, j, rolling);
+    for (int j = 0; j < n; ++j)
+      table[std::size_t(i) * n + j] = combine(materials[i], materials[j], overrides, i, j, rolling);
   return table;
 }
 

@@ -65,8 +65,6 @@ class WallContacts {
   // state without slots is one of before slots: a slot per particle).
   void restore(const WallContactsState& s, std::size_t n_particles);
   int n_walls() const { return n_walls_; }
-  // Particles holding a slot now.
-  std::size_t slot_count() const { return active.size(); }
   // Building blocks of permute() (public: CUDA lambdas).
   void permute_mesh_slots(const DeviceArray<int>& order, std::size_t n_keep);
   void mark_near_walls(const Particles& p, std::size_t n_keep, double skin, const DeviceArray<int>& order,
