@@ -123,8 +123,7 @@ int write_bed(const std::string& tile_file, int copies, const std::string& out) 
 
 int time_dem(const std::string& tile_file, int copies, long warmup, long steps) {
   auto t0 = std::chrono::steady_clock::now();
-  const HostParticles bed = tiled_bed(tile_file, copies);
-  DemSystem sys(bed, bed_walls(copies), materials(0.9), {}, settings({}));
+  DemSystem sys(tiled_bed(tile_file, copies), bed_walls(copies), materials(0.9), {}, settings({}));
   const double setup = seconds_since(t0);
   sys.run(warmup);
   sys.enable_timing(true);

@@ -123,16 +123,11 @@ double max_position_difference(const HostParticles& a, const HostParticles& b) {
 
 }  // namespace
 
-namespace {
-
-
-}  // namespace
-
-// Contact history moves with the pair, by partner id, when the list is
-// rebuilt and the particles re-sorted: after a pile has flowed with a wide
-// skin (so particles changed bins and the rebuild reorders them), every
+// Contact history moves with the pair (matched by its indices before the
+// sort) when the list is rebuilt and the particles re-sorted: after a pile
+// has flowed with a wide skin (so particles changed bins and the rebuild reorders them), every
 // touching pair has exactly the same springs after the rebuild as before.
-TEST(NeighborList, HistoryCarriedAcrossRebuildsByPartnerId) {
+TEST(NeighborList, HistoryCarriedAcrossRebuildsPairByPair) {
   Scene s = frictional_pile(2.0e-3);
   DemSystem sys = s.make();
   sys.run(1500);

@@ -51,8 +51,7 @@ Cloud random_cloud(int n, double side, Sizes sizes, double r_lo, double r_hi, do
 
 struct Built {
   HostParticles sorted;  // the particles in list order
-  std::vector<int> rows, partner, reverse_start, reverse_pair, reverse_slot;
-  std::vector<std::int64_t> partner_id;
+  std::vector<int> rows, partner, reverse_start, reverse_slot;
   int levels = 0;
 };
 
@@ -67,9 +66,7 @@ Built build(const Cloud& c, int max_levels = 0) {
   b.sorted = p.download();
   b.rows = list.row_start.to_host();
   b.partner = list.partner.to_host();
-  b.partner_id = list.partner_id.to_host();
   b.reverse_start = list.reverse_start.to_host();
-  b.reverse_pair = list.reverse_pair.to_host();
   b.reverse_slot = list.reverse_slot.to_host();
   b.levels = list.level_count();
   return b;
@@ -86,19 +83,25 @@ PairSet listed_pairs(const Built& b, std::size_t& duplicates, std::size_t& bad_s
   for (std::size_t i = 0; i < n; ++i)
     for (int k = b.rows[i]; k < b.rows[i + 1]; ++k) {
       const int j = b.partner[std::size_t(k)];
-      if (j <= int(i) || std::size_t(j) >= n || b.partner_id[std::size_t(k)] != b.sorted.id[std::size_t(j)])
-        ++bad_structure;
+      if (j <= int(i) || std::size_t(j) >= n) ++bad_structure;
       const std::int64_t a = b.sorted.id[i], c = b.sorted.id[std::size_t(j)];
       if (!out.insert({std::min(a, c), std::max(a, c)}).second) ++duplicates;
     }
-  // Reverse view: pair k sits at slot reverse_slot[k], in the range of its partner.
+  // Reverse view: pair k sits at slot reverse_slot[k], in the range of its
+  // partner, each slot used once, the pairs of one partner in pair order.
+  std::vector<int> pair_at(b.reverse_slot.size(), -1);
   for (std::size_t i = 0; i < n; ++i)
     for (int k = b.rows[i]; k < b.rows[i + 1]; ++k) {
       const int q = b.reverse_slot[std::size_t(k)], j = b.partner[std::size_t(k)];
-      if (b.reverse_pair[std::size_t(q)] != k || q < b.reverse_start[std::size_t(j)] ||
-          q >= b.reverse_start[std::size_t(j) + 1])
+      if (q < b.reverse_start[std::size_t(j)] || q >= b.reverse_start[std::size_t(j) + 1] ||
+          pair_at[std::size_t(q)] >= 0)
         ++bad_structure;
+      else
+        pair_at[std::size_t(q)] = k;
     }
+  for (std::size_t j = 0; j < n; ++j)
+    for (int q = b.reverse_start[j] + 1; q < b.reverse_start[j + 1]; ++q)
+      if (pair_at[std::size_t(q)] <= pair_at[std::size_t(q) - 1]) ++bad_structure;
   return out;
 }
 
@@ -239,7 +242,6 @@ TEST(NeighborSearch, OneAndTwoThreadsBuildTheSameList) {
   EXPECT_EQ(one.rows, two.rows);
   EXPECT_EQ(one.partner, two.partner);
   EXPECT_EQ(one.reverse_start, two.reverse_start);
-  EXPECT_EQ(one.reverse_pair, two.reverse_pair);
   EXPECT_EQ(one.reverse_slot, two.reverse_slot);
   EXPECT_GT(one.partner.size(), 5000u);
 }
@@ -528,12 +530,12 @@ TEST(NeighborList, PairCountBeyondWhatFitsIsRefusedNamingTheSkin) {
       EXPECT_NE(what.find("[neighbor] skin"), std::string::npos) << what;
     }
   }
-  // Within the index but not within 100 MB: 10^6 pairs at 174 bytes.
+  // Within the index but not within 100 MB: 10^6 pairs at 106 bytes.
   try {
     list.check_pair_count(sys.particles(), 1000000, 1e8);
     ADD_FAILURE() << "10^6 pairs accepted in 100 MB";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("needs about 0.174 GB of memory"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("needs about 0.106 GB of memory"), std::string::npos) << e.what();
   }
   EXPECT_NO_THROW(list.check_pair_count(sys.particles(), 1000000, 1e9));
   EXPECT_NO_THROW(list.check_pair_count(sys.particles(), 1000));

@@ -1,14 +1,18 @@
 // VTK output: the .vtp holds what its header says, byte for byte.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
+#include "dem_test_support.hpp"
+#include "formats/frame_writer.hpp"
 #include "formats/vtk_writer.hpp"
 
 using namespace winnow;
+using namespace winnow::test;
 
 namespace {
 
@@ -88,4 +92,28 @@ TEST(Vtk, RectilinearGridHoldsCoordinatesAndCellData) {
   EXPECT_EQ(appended_block<double>(file, offset_of(file, "z")), z);
   fields[0].values.pop_back();
   EXPECT_THROW(write_rectilinear_vtr(path, x, y, z, fields), std::invalid_argument);
+}
+
+// A run's frames are streamed column by column from the system's arrays
+// (issue 15: no host copy of the particles): the file is byte for byte the
+// one written from the particles sorted by id, for particles whose memory
+// order the neighbour list has shuffled and whose ids have gaps.
+TEST(Vtk, StreamedFrameIsTheFileOfTheParticlesById) {
+  Scene s = lattice_in_a_box(6, 5, 0.05);
+  DemSystem sys = s.make();
+  sys.run(300);
+  sys.remove_particles({3, 40, 41, 150});
+  sys.run(50);
+  const std::vector<std::int64_t> ids = sys.particles().id.to_host();
+  ASSERT_FALSE(std::is_sorted(ids.begin(), ids.end())) << "the memory order should differ from the id order";
+  ASSERT_EQ(ids.size(), 6u * 6u * 6u - 4u);
+  const auto dir = std::filesystem::temp_directory_path() / "winnow_vtk_frame_test";
+  std::filesystem::remove_all(dir);
+  FrameWriter frames(dir.string(), 0.0);
+  frames.write(sys);
+  const std::string by_id = (dir / "by_id.vtp").string();
+  write_particles_vtp(by_id, sys.particles_by_id());
+  const std::string streamed = slurp((dir / "particles_000000.vtp").string());
+  EXPECT_GT(streamed.size(), 212u * 100u);
+  EXPECT_TRUE(streamed == slurp(by_id));
 }

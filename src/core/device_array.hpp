@@ -47,6 +47,12 @@ class DeviceArray {
     }
     size_ = n;
   }
+  // Frees the memory (resize only ever grows it).
+  void release() {
+    device_free(data_, capacity_ * sizeof(T));
+    data_ = nullptr;
+    size_ = capacity_ = 0;
+  }
   void assign(const std::vector<T>& host) {
     resize(host.size());
     copy_host_to_device(data_, host.data(), bytes());

@@ -16,9 +16,8 @@ namespace winnow {
 struct NeighborListState {
   long rebuilds = 0;
   std::vector<Vec3> pos_at_build;
-  std::vector<int> row_start, partner, reverse_start, reverse_pair, reverse_slot;
-  std::vector<std::int64_t> partner_id;
-  std::vector<Vec3> shear, rolling_spring, force_on_j, torque_on_j;
+  std::vector<int> row_start, partner, reverse_start, reverse_slot;
+  std::vector<Vec3> shear, rolling_spring;
   std::vector<std::uint8_t> touching;
 };
 

@@ -12,7 +12,7 @@
 
 namespace winnow {
 
-DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, std::vector<Material> materials,
+DemSystem::DemSystem(HostParticles particles, std::vector<Wall> walls, std::vector<Material> materials,
                      const std::vector<PairOverride>& overrides, const DemSettings& settings)
     : settings_(settings), materials_(std::move(materials)), walls_initial_(std::move(walls)),
       walls_(walls_initial_), list_(settings.skin, settings.periodic, settings.neighbor_levels,
@@ -24,7 +24,8 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
   outlet_totals_.count.assign(settings_.outlets.size(), 0);
   outlet_totals_.mass.assign(settings_.outlets.size(), 0.0);
   const std::vector<PairProperties> pairs = pair_table(materials_, overrides, settings_.contact.rolling);
-  check_cohesive_pairs(pairs, largest_radius(particles));
+  const double r_max = largest_radius(particles);
+  check_cohesive_pairs(pairs, r_max);
   uniform_law_ = uniform_law_of(pairs.data(), pairs.size());
   pair_table_.assign(pairs);
   for (const Wall& w : walls_) walls_move_ = walls_move_ || w.motion.moves();
@@ -32,15 +33,15 @@ DemSystem::DemSystem(const HostParticles& particles, std::vector<Wall> walls, st
     if (m.material < 0 || m.material >= int(materials_.size()))
       throw std::invalid_argument(fmt::format("mesh \"{}\" uses material index {}, but there are {} materials",
                                               m.name, m.material, materials_.size()));
-  if (!settings_.meshes.empty()) meshes_ = MeshWalls(settings_.meshes, largest_radius(particles));
+  if (!settings_.meshes.empty()) meshes_ = MeshWalls(settings_.meshes, r_max);
   settings_.meshes.clear();  // MeshWalls holds them now
   place_walls(0.0);
-  HostParticles wrapped = particles;
-  for (Vec3& x : wrapped.pos) x = settings_.periodic.wrap(x);
-  particles_.upload(wrapped);
+  for (Vec3& x : particles.pos) x = settings_.periodic.wrap(x);
   for (std::int64_t id : particles.id) next_id_ = std::max(next_id_, id + 1);
+  particles_.upload(particles);
+  particles = HostParticles{};  // on the device now
   for (const InsertionSpec& spec : settings_.insertions) inserters_.emplace_back(spec);
-  wall_contacts_.reset(particles.size(), int(walls_.size()), !meshes_.empty());
+  wall_contacts_.reset(particles_.size(), int(walls_.size()), !meshes_.empty());
   list_.rebuild(particles_, wall_contacts_);
   insert_due_particles();    // fills due at t = 0
   compute_forces(0.0, 0.0);  // F(t = 0) without advancing any spring

@@ -52,7 +52,10 @@ struct DemTimings {
 
 class DemSystem {
  public:
-  DemSystem(const HostParticles& particles, std::vector<Wall> walls, std::vector<Material> materials,
+  // Takes the particles by value: a caller that moves them in has its copy
+  // released once they are on the device, before the neighbour list is
+  // built (a large bed's peak of memory).
+  DemSystem(HostParticles particles, std::vector<Wall> walls, std::vector<Material> materials,
             const std::vector<PairOverride>& overrides, const DemSettings& settings);
 
   // One velocity-Verlet step of length time_step().

@@ -451,12 +451,13 @@ void NeighborList::build_cell_table(const Particles& p, std::size_t n_keep) {
 }
 
 // Before the list is allocated: its rows are int-indexed, and each pair
-// costs about 174 bytes at a rebuild (partner, ids, springs, the reverse
-// order, force on j, touching: 117; the old list's ids, springs and
-// touching flags being carried over: 57). A skin far larger than the particles lists nearly
+// costs at most about 106 bytes (with rolling springs): while the history
+// is carried, the new and the old partner, springs and touching flags (2 ×
+// 53); once built, partner, springs, touching, reverse slot and the force
+// and torque on j (105). A skin far larger than the particles lists nearly
 // every pair; say so rather than overflow or run out of memory.
 void NeighborList::check_pair_count(const Particles& p, std::int64_t pairs, double memory) const {
-  constexpr double bytes_per_pair = 174.0;
+  constexpr double bytes_per_pair = 106.0;
   const double per_particle = double(pairs) / double(std::max<std::size_t>(p.size(), 1));
   const std::string cause = fmt::format(
       "the skin ({:.4g} m) is large against the particles (the finest level's cells are {:.4g} m): a skin of a "
@@ -496,11 +497,8 @@ void NeighborList::count_and_fill(Particles& p) {
   copy_host_to_device(row_start.data() + n, &total, sizeof(int));
 
   partner.resize(std::size_t(total));
-  partner_id.resize(std::size_t(total));
   int* part = partner.data();
-  std::int64_t* pid = partner_id.data();
   const int* rows = row_start.data();
-  const std::int64_t* ids = p.id.data();
   int* disagree = fill_mismatch_.data();
   // Each fill stays inside its row, and a row the fill does not fill
   // exactly is reported: the passes share their arithmetic (exact_math), so
@@ -509,10 +507,7 @@ void NeighborList::count_and_fill(Particles& p) {
     int k = rows[i];
     const int end = rows[i + 1];
     grid.for_each_neighbor(int(i), [&](int j) {
-      if (k < end) {
-        part[k] = j;
-        pid[k] = ids[j];
-      }
+      if (k < end) part[k] = j;
       ++k;
     });
     if (k != end) raise_flag(disagree);
@@ -522,8 +517,7 @@ void NeighborList::count_and_fill(Particles& p) {
                            "the same distance test two ways); please report this with the case");
 }
 
-void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
-                                 const DeviceArray<std::int64_t>& old_partner_id,
+void NeighborList::carry_history(const DeviceArray<int>& old_row_start, const DeviceArray<int>& old_partner,
                                  const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling,
                                  const DeviceArray<std::uint8_t>& old_touching, const Particles& p) {
   shear.resize(partner.size());
@@ -535,16 +529,15 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
   const int* rows = row_start.data();
   const int* part = partner.data();
   const int* order = order_.data();  // new index -> old index
-  const std::int64_t* ids = p.id.data();
   const int old_n = old_row_start.empty() ? 0 : int(old_row_start.size()) - 1;
   const int* old_rows = old_row_start.data();
-  const std::int64_t* old_pid = old_partner_id.data();
+  const int* old_part = old_partner.data();  // old indices
   const Vec3* old_sh = old_shear.data();
   std::uint8_t* tc = touching.data();
-  const std::uint8_t* old_tc = old_touching.size() == old_partner_id.size() ? old_touching.data() : nullptr;
+  const std::uint8_t* old_tc = old_touching.size() == old_partner.size() ? old_touching.data() : nullptr;
   // The old list has rolling springs only if this one keeps them (and it
   // was built); a list restored without them starts them at zero.
-  const Vec3* old_rs = old_rolling.size() == old_partner_id.size() ? old_rolling.data() : nullptr;
+  const Vec3* old_rs = old_rolling.size() == old_partner.size() ? old_rolling.data() : nullptr;
   parallel_for(p.size(), [=] WINNOW_HD(std::size_t i) {
     for (int k = rows[i]; k < rows[i + 1]; ++k) {
       Vec3 s{}, r{};
@@ -555,9 +548,9 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
         // The old list stored the pair in the row of whichever came first
         // (also across levels: a finer level sorts before a coarser one).
         const int row = oi < oj ? oi : oj;
-        const std::int64_t want = oi < oj ? ids[j] : ids[i];
+        const int want = oi < oj ? oj : oi;
         for (int q = old_rows[row]; q < old_rows[row + 1]; ++q)
-          if (old_pid[q] == want) {
+          if (old_part[q] == want) {
             // Springs are stored as seen from the row's particle; a pair
             // whose order flipped (the two re-sorted past each other, or a
             // change of levels after insertion or removal) sees them reversed.
@@ -578,7 +571,7 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start,
 void NeighborList::build_reverse(std::size_t n) {
   const std::size_t m = partner.size();
   DeviceArray<int> keys(partner);
-  reverse_pair.resize(m);
+  DeviceArray<int> reverse_pair(m);  // the pairs in reverse order: needed only to number their slots
   int* rp = reverse_pair.data();
   parallel_for(m, [=] WINNOW_HD(std::size_t k) { rp[k] = int(k); });
   stable_sort_by_key(keys.data(), rp, m);
@@ -594,17 +587,21 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   const std::size_t n = p.size();
   if (removed > n) throw std::invalid_argument("asked to remove more particles than there are");
   if (n > std::size_t(2147483647)) throw std::runtime_error("more than 2^31 particles are not supported");
-  DeviceArray<int> old_row_start;
-  DeviceArray<std::int64_t> old_partner_id;
+  DeviceArray<int> old_row_start, old_partner;
   DeviceArray<Vec3> old_shear, old_rolling;
   DeviceArray<std::uint8_t> old_touching;
   if (built_) {  // rows indexed by the current (pre-sort) order; appended particles have none
     old_row_start.swap(row_start);
-    old_partner_id.swap(partner_id);
+    old_partner.swap(partner);
     old_shear.swap(shear);
     old_rolling.swap(rolling_spring);
     old_touching.swap(touching);
   }
+  // What the new list rebuilds from scratch goes now, so the old list's
+  // history and the new list never coexist with it (the build's peak).
+  force_on_j.release();
+  torque_on_j.release();
+  reverse_slot.release();
   const std::size_t n_keep = n - removed;
   if (n_keep == 0) {
     levels_ = NeighborLevels{};
@@ -614,16 +611,18 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
     row_start.fill_zero();
     reverse_start = row_start;
     partner.resize(0);
-    partner_id.resize(0);
     shear.resize(0);
     rolling_spring.resize(0);
-    reverse_pair.resize(0);
     reverse_slot.resize(0);
   } else {
     bin_and_sort(p, remove, n_keep);
     walls.permute(order_, n_keep, p, skin_);
     count_and_fill(p);
-    carry_history(old_row_start, old_partner_id, old_shear, old_rolling, old_touching, p);
+    carry_history(old_row_start, old_partner, old_shear, old_rolling, old_touching, p);
+    old_partner.release();
+    old_shear.release();
+    old_rolling.release();
+    old_touching.release();
     build_reverse(n_keep);
   }
   const std::size_t m = partner.size();
@@ -686,6 +685,13 @@ void NeighborList::restore(const NeighborListState& s, std::size_t n) {
       device.fill_zero();
     }
   });
+  // The partners' force slots are not saved: each step's pair pass writes
+  // those of the touching pairs before anything reads them, and the others
+  // are zero (compute_pair_forces zeroes a slot when its contact ends).
+  force_on_j.resize(m);
+  torque_on_j.resize(m);
+  force_on_j.fill_zero();
+  torque_on_j.fill_zero();
   moved_.clear();
   built_ = true;
 }

@@ -28,7 +28,8 @@
 //
 // The half list holds every pair within r_i + r_j + skin exactly once and is
 // rebuilt only when some particle has moved more than half the skin since the
-// last build. Contact history moves to the new list by partner id.
+// last build. Contact history moves to the new list by the pair's indices
+// before the sort (the old partner array, held until the history is carried).
 #include <cstdint>
 
 #include "core/device_array.hpp"
@@ -107,22 +108,22 @@ class NeighborList {
   // Half list in CSR form, row i = pairs (i, j) with j > i.
   DeviceArray<int> row_start;  // n + 1
   DeviceArray<int> partner;
-  DeviceArray<std::int64_t> partner_id;
   // Springs of each pair as seen from its row particle i; the rolling spring
   // is held (one per pair) only for the elastic-plastic rolling model,
   // otherwise it is empty.
   DeviceArray<Vec3> shear, rolling_spring;
   bool keeps_rolling_springs() const { return rolling_springs_; }
-  // The same pairs seen from j: reverse_pair[reverse_start[j] ...] lists the
-  // pairs whose partner is j, in a fixed order, so each particle sums its
-  // forces itself (no atomics, same result on any thread count).
+  // The same pairs seen from j: slots reverse_start[j] ... reverse_start[j+1]
+  // belong to the pairs whose partner is j, in pair order, so each particle
+  // sums its forces itself (no atomics, same result on any thread count).
   DeviceArray<int> reverse_start;  // n + 1
-  DeviceArray<int> reverse_pair;
-  // Slot of pair k in the reverse order: reverse_pair[reverse_slot[k]] == k.
+  // Slot of pair k in the reverse order.
   DeviceArray<int> reverse_slot;
   // Written by the contact kernel each step: force and torque on partner j
   // of pair k, at the pair's reverse slot, so each particle then reads its
   // contributions from contiguous memory (its own row it sums directly).
+  // Not saved: rebuilt as zero (48 bytes a pair, a fifth of a packed bed's
+  // memory, freed while the list is built).
   DeviceArray<Vec3> force_on_j, torque_on_j;
   // 1 while the pair touches (a cohesive pair: while its contact holds),
   // carried over rebuilds with the springs; the force_on_j/torque_on_j
@@ -140,7 +141,7 @@ class NeighborList {
   // Throws std::runtime_error if `pairs` cannot be indexed or held in
   // `memory` bytes (default: this machine's), naming the skin.
   void check_pair_count(const Particles& p, std::int64_t pairs, double memory = 0.0) const;
-  void carry_history(const DeviceArray<int>& old_row_start, const DeviceArray<std::int64_t>& old_partner_id,
+  void carry_history(const DeviceArray<int>& old_row_start, const DeviceArray<int>& old_partner,
                      const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling,
                      const DeviceArray<std::uint8_t>& old_touching, const Particles& p);
   void build_reverse(std::size_t n);

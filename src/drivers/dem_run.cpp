@@ -101,7 +101,11 @@ struct LastCheckpoint {
 RunSummary run_steps(DemCase& c, const RunOptions& options, std::FILE* log, LastCheckpoint& saved) {
   const double end_time = options.end_time > 0.0 ? options.end_time : c.end_time;
   const std::string dir = options.output_directory.empty() ? c.output.directory : options.output_directory;
-  DemSystem sys(c.particles, c.walls, c.materials, c.overrides, c.settings);
+  // The case's spheres go to the system (released once on the device);
+  // what the placement check says of them is kept for the log.
+  const std::vector<std::string> warnings = options.restart_file.empty() ? placement_warnings(c)
+                                                                         : std::vector<std::string>{};
+  DemSystem sys(std::move(c.particles), c.walls, c.materials, c.overrides, c.settings);
   const double dt = sys.time_step();
   const long total = long(std::ceil(end_time / dt - 1e-9));
   print_header(c, sys, total, end_time, dir, log);
@@ -115,9 +119,8 @@ RunSummary run_steps(DemCase& c, const RunOptions& options, std::FILE* log, Last
                  sys.step_count());
   } else {
     check_initial_overlap(sys, log);
-    for (const std::string& line : placement_warnings(c)) std::fprintf(log, "%s\n", line.c_str());
+    for (const std::string& line : warnings) std::fprintf(log, "%s\n", line.c_str());
   }
-  c.particles = HostParticles{};  // the system holds them now
   const std::string checkpoint = (std::filesystem::path(dir) / "checkpoint.wnc").string();
   const long first_step = sys.step_count();
   FrameWriter frames(dir, sys.time());

@@ -201,8 +201,6 @@ DemState read_checkpoint(const std::string& path) {
   const std::size_t m = l.partner.size();
   for (int j : l.partner)
     if (j < 0 || std::size_t(j) >= n) r.fail("a neighbour index is out of range");
-  for (int q : l.reverse_pair)
-    if (q < 0 || std::size_t(q) >= m) r.fail("a reverse-pair index is out of range");
   for (int q : l.reverse_slot)
     if (q < 0 || std::size_t(q) >= m) r.fail("a reverse-slot index is out of range");
   for (const std::vector<int>* rows : {&l.row_start, &l.reverse_start}) {
@@ -210,6 +208,15 @@ DemState read_checkpoint(const std::string& path) {
       r.fail("the neighbour-list rows do not match the pair count");
     for (std::size_t i = 0; i < n; ++i)
       if ((*rows)[i] > (*rows)[i + 1]) r.fail("the neighbour-list rows are not ordered");
+  }
+  // Each pair's reverse slot lies in its partner's range, and no two pairs
+  // share one: the contact kernel writes the force on j there.
+  if (l.reverse_slot.size() != m) r.fail("the reverse slots differ in length from the pairs");
+  std::vector<std::uint8_t> slot_used(m, 0);
+  for (std::size_t k = 0; k < m; ++k) {
+    const int q = l.reverse_slot[k], j = l.partner[k];
+    if (q < l.reverse_start[std::size_t(j)] || q >= l.reverse_start[std::size_t(j) + 1] || slot_used[std::size_t(q)]++)
+      r.fail("a pair's reverse slot is outside its partner's range or shared with another pair");
   }
   return s;
 }

@@ -1,5 +1,6 @@
 #include "formats/frame_writer.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 
@@ -11,9 +12,45 @@ FrameWriter::FrameWriter(const std::string& dir, double time)
   if (time > 0.0) frames_ = series_.keep_existing_before(time);
 }
 
+namespace {
+
+// A device array as a frame column: copied to the host only while the
+// writer writes it.
+template <class T>
+ParticleColumn column_of(std::string name, std::string type, int components, const DeviceArray<T>& a) {
+  return {std::move(name), std::move(type), components, sizeof(T), [&a](std::vector<unsigned char>& out) {
+            out.resize(a.bytes());
+            copy_device_to_host(out.data(), a.data(), a.bytes());
+          }};
+}
+
+// The particles' indices in id order (frames list particles by id, so a
+// frame does not depend on the memory order the neighbour list chose).
+std::vector<int> order_by_id(const DeviceArray<std::int64_t>& ids_on_device) {
+  const std::vector<std::int64_t> ids = ids_on_device.to_host();
+  std::int64_t max_id = -1;
+  for (std::int64_t i : ids) max_id = std::max(max_id, i);
+  std::vector<int> at_id(std::size_t(max_id + 1), -1);
+  for (std::size_t k = 0; k < ids.size(); ++k) at_id[std::size_t(ids[k])] = int(k);
+  std::size_t n = 0;
+  for (int k : at_id)
+    if (k >= 0) at_id[n++] = k;
+  at_id.resize(n);
+  at_id.shrink_to_fit();
+  return at_id;
+}
+
+}  // namespace
+
 void FrameWriter::write(DemSystem& sys) {
   const std::string name = fmt::format("particles_{:06d}.vtp", frames_);
-  write_particles_vtp((std::filesystem::path(dir_) / name).string(), sys.particles_by_id());
+  const Particles& p = sys.particles();
+  write_particles_vtp((std::filesystem::path(dir_) / name).string(), order_by_id(p.id),
+                      column_of("position", "Float64", 3, p.pos),
+                      {column_of("id", "Int64", 1, p.id), column_of("type", "Int32", 1, p.material),
+                       column_of("radius", "Float64", 1, p.radius), column_of("velocity", "Float64", 3, p.vel),
+                       column_of("angular_velocity", "Float64", 3, p.omega),
+                       column_of("force", "Float64", 3, p.force)});
   series_.add(sys.time(), name);
   write_meshes(sys);
   ++frames_;

@@ -19,14 +19,46 @@ namespace {
 // writer streams the file array by array, so a frame of millions of
 // spheres holds no second copy of its arrays (issue 15: the old
 // string-built file peaked at about 600 bytes per sphere above the run).
+// A gathered array (`column` set) is fetched when it is written and
+// written in `order`, in chunks.
 struct AppendedArray {
   std::string name, type;
   int components;
   const void* data;
   std::size_t count, value_bytes;
   std::int64_t start = 0, step = 0;
+  const ParticleColumn* column = nullptr;
+  const std::vector<int>* order = nullptr;
   std::uint64_t bytes() const { return count * value_bytes; }
 };
+
+AppendedArray gathered(const ParticleColumn& c, const std::vector<int>& order) {
+  AppendedArray a{c.name, c.type, c.components, nullptr, order.size(), c.value_bytes};
+  a.column = &c;
+  a.order = &order;
+  return a;
+}
+
+constexpr std::size_t kChunkValues = 1 << 16;
+
+template <class Out>
+void write_gathered(Out& f, const AppendedArray& a) {
+  std::vector<unsigned char> values;
+  a.column->fetch(values);
+  const std::size_t vb = a.value_bytes;
+  const std::vector<int>& order = *a.order;
+  for (int k : order)
+    if (k < 0 || std::size_t(k) * vb >= values.size())
+      throw std::logic_error(fmt::format("frame column {}: {} bytes fetched, particle {} asked for", a.name,
+                                         values.size(), k));
+  std::vector<unsigned char> chunk;
+  for (std::size_t at = 0; at < a.count; at += kChunkValues) {
+    const std::size_t m = std::min(kChunkValues, a.count - at);
+    chunk.resize(m * vb);
+    for (std::size_t k = 0; k < m; ++k) std::memcpy(&chunk[k * vb], &values[std::size_t(order[at + k]) * vb], vb);
+    f.write(chunk.data(), chunk.size());
+  }
+}
 
 template <class T>
 AppendedArray array_of(std::string name, std::string type, int components, const T* data, std::size_t count) {
@@ -60,10 +92,13 @@ class AppendedFile {
         f.write(a.data, len);
         continue;
       }
+      if (a.column) {
+        write_gathered(f, a);
+        continue;
+      }
       std::vector<std::int64_t> chunk;
-      constexpr std::size_t chunk_values = 1 << 16;
-      for (std::size_t at = 0; at < a.count; at += chunk_values) {
-        chunk.resize(std::min(chunk_values, a.count - at));
+      for (std::size_t at = 0; at < a.count; at += kChunkValues) {
+        chunk.resize(std::min(kChunkValues, a.count - at));
         for (std::size_t k = 0; k < chunk.size(); ++k) chunk[k] = a.start + a.step * std::int64_t(at + k);
         f.write(chunk.data(), chunk.size() * sizeof(std::int64_t));
       }
@@ -123,6 +158,15 @@ void write_particles_vtp(const std::string& path, const HostParticles& p) {
   // One vertex cell per particle: connectivity 0, 1, ..., offsets 1, 2, ...
   write_polydata(path, n, n, "Verts", point_data, array_of("position", "Float64", 3, p.pos.data(), n),
                  int64_sequence("connectivity", n, 0, 1), int64_sequence("offsets", n, 1, 1));
+}
+
+void write_particles_vtp(const std::string& path, const std::vector<int>& order, const ParticleColumn& position,
+                         const std::vector<ParticleColumn>& point_data) {
+  const std::size_t n = order.size();
+  std::vector<AppendedArray> arrays;
+  for (const ParticleColumn& c : point_data) arrays.push_back(gathered(c, order));
+  write_polydata(path, n, n, "Verts", arrays, gathered(position, order), int64_sequence("connectivity", n, 0, 1),
+                 int64_sequence("offsets", n, 1, 1));
 }
 
 void write_triangles_vtp(const std::string& path, const std::vector<Vec3>& vertices) {

@@ -2,6 +2,7 @@
 // VTK XML output that ParaView opens: particles as PolyData (.vtp, appended
 // raw binary), fluid fields on a rectilinear grid (.vtr), and a .pvd
 // collection that makes the frames a time series.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -10,6 +11,22 @@
 namespace winnow {
 
 void write_particles_vtp(const std::string& path, const HostParticles& p);
+
+// One array of a particle frame, fetched only when the writer reaches it
+// and written in the frame's order, so a frame of millions of spheres holds
+// one array at a time rather than a host copy of every particle (issue 15).
+struct ParticleColumn {
+  std::string name, type;   // VTK's: "velocity", "Float64"
+  int components;
+  std::size_t value_bytes;  // per particle
+  std::function<void(std::vector<unsigned char>&)> fetch;  // its values, in the system's order
+};
+// The same file as above, of the particles order[0], order[1], ...: the
+// position column, then id, type, radius, velocity, angular_velocity and
+// force (point_data in that order). Throws std::logic_error if a column
+// fetches the wrong number of bytes.
+void write_particles_vtp(const std::string& path, const std::vector<int>& order, const ParticleColumn& position,
+                         const std::vector<ParticleColumn>& point_data);
 // Triangles (three vertices each) as PolyData polygons: mesh walls.
 void write_triangles_vtp(const std::string& path, const std::vector<Vec3>& vertices);
 

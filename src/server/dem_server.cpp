@@ -110,13 +110,14 @@ class DemServer {
   void write_timing_summary();
   void record_step(std::int64_t step);
 
-  DemCase& case_;  // its spheres are released once the system holds them (run())
+  DemCase& case_;  // its spheres go to the system (sys_)
   CaseMotion motion_;  // taken before: what an unstable run's advice needs of them
   ServeOptions options_;
   std::FILE* log_;
   std::string dir_, checkpoint_;
   double end_time_;
   std::string token_;
+  std::vector<std::string> placement_warnings_;  // of the case's spheres, logged by run() on a fresh start
   DemSystem sys_;
   std::unique_ptr<FluidCoupling> coupling_;
   winnow_listener listener_{};
@@ -159,7 +160,8 @@ DemServer::DemServer(DemCase& c, const ServeOptions& o, std::FILE* log)
       dir_(o.output_directory.empty() ? c.output.directory : o.output_directory),
       checkpoint_((std::filesystem::path(dir_) / "checkpoint.wnc").string()),
       end_time_(o.end_time > 0.0 ? o.end_time : c.end_time), token_(server_token()),
-      sys_(c.particles, c.walls, c.materials, c.overrides, c.settings) {
+      placement_warnings_(placement_warnings(c)),
+      sys_(std::move(c.particles), c.walls, c.materials, c.overrides, c.settings) {
   if (options_.listen.empty()) options_.listen = c.link.listen;
   // The case's DEM step bounds the sub-steps (Eq. 13), so the coupling is
   // made before a checkpoint replaces the step.
@@ -619,8 +621,7 @@ void DemServer::write_output(bool force) {
 
 int DemServer::run() {
   if (sys_.step_count() == 0)
-    for (const std::string& line : placement_warnings(case_)) std::fprintf(log_, "%s\n", line.c_str());
-  case_.particles = HostParticles{};  // the system holds them now
+    for (const std::string& line : placement_warnings_) std::fprintf(log_, "%s\n", line.c_str());
   open_listener();
   progress_ = std::make_unique<Progress>(options_.progress_end_time > 0.0 ? options_.progress_end_time : end_time_,
                                          case_.output.progress_interval, log_, sys_.time(), sys_.step_count());
