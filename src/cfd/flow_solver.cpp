@@ -428,6 +428,25 @@ std::vector<Vec3> FlowSolver::pressure_gradient() const {
   return out.to_host();
 }
 
+void FlowSolver::coupling_fields(std::vector<Vec3>& u, std::vector<Mat3>& grad_u, std::vector<Vec3>& grad_p) const {
+  const CellFieldInputs ci = make_cell_inputs(*mesh_, u_, flux_, p_, eps_, fluid_, settings_.time_step);
+  const std::size_t n = grid_.cells();
+  field_u_.resize(n);
+  field_grad_u_.resize(n);
+  field_grad_p_.resize(n);
+  winnow::cfd::cell_velocity(ci, field_u_.data());
+  winnow::cfd::velocity_gradient(ci, field_u_.data(), field_grad_u_.data());
+  winnow::cfd::pressure_gradient(ci, field_grad_p_.data());
+  field_u_.copy_to_host(u);
+  field_grad_u_.copy_to_host(grad_u);
+  field_grad_p_.copy_to_host(grad_p);
+  // The device copies go: held between steps they would add 120 bytes a
+  // cell to the solver's own peak, for what re-faulting them costs.
+  field_u_.release();
+  field_grad_u_.release();
+  field_grad_p_.release();
+}
+
 std::vector<double> FlowSolver::pressure() const { return p_.to_host(); }
 std::vector<double> FlowSolver::void_fraction() const { return eps_.to_host(); }
 std::vector<double> FlowSolver::face_velocity(int d) const {

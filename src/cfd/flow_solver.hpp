@@ -69,6 +69,12 @@ class FlowSolver {
   std::vector<Vec3> cell_velocity() const;
   std::vector<Mat3> velocity_gradient() const;
   std::vector<Vec3> pressure_gradient() const;
+  // The three above at once, into the caller's vectors: what a coupled step
+  // sends each CFD step. The cell velocity is computed once, and neither
+  // these vectors nor the solver's work arrays for them are allocated
+  // again after the first call (on a large mesh, fresh pages each step cost
+  // more than the fields themselves).
+  void coupling_fields(std::vector<Vec3>& u, std::vector<Mat3>& grad_u, std::vector<Vec3>& grad_p) const;
   std::vector<double> pressure() const;
   std::vector<double> void_fraction() const;
   const Grid& grid() const { return grid_; }
@@ -119,6 +125,9 @@ class FlowSolver {
   std::unique_ptr<Preconditioner> preconditioner_;
   std::unique_ptr<KrylovWorkspace> workspace_;
   std::unique_ptr<ChunkSums> sums_;
+  // coupling_fields()'s device arrays, kept between calls.
+  mutable DeviceArray<Vec3> field_u_, field_grad_p_;
+  mutable DeviceArray<Mat3> field_grad_u_;
 };
 
 }  // namespace winnow::cfd

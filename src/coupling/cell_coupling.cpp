@@ -60,11 +60,15 @@ bool parse_cell_coupling_mode(const char* name, CellCouplingMode& mode) {
 
 CellCouplingResult::Host CellCouplingResult::download() const {
   Host h;
+  download_into(h);
+  return h;
+}
+
+void CellCouplingResult::download_into(Host& h) const {
   void_fraction.copy_to_host(h.void_fraction);
   drag_coefficient.copy_to_host(h.drag_coefficient);
   source.copy_to_host(h.source);
   particle_velocity.copy_to_host(h.particle_velocity);
-  return h;
 }
 
 CellCoupling::CellCoupling(const CellCouplingSettings& settings) : settings_(settings) {

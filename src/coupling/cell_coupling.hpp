@@ -111,6 +111,9 @@ struct CellCouplingResult {
     std::vector<Vec3> source, particle_velocity;
   };
   Host download() const;
+  // The same into `h`, whose vectors keep their memory from the last call
+  // (a server sends these every CFD step).
+  void download_into(Host& h) const;
 };
 
 class CellCoupling {

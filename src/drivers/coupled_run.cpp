@@ -103,7 +103,6 @@ std::vector<double> flat(const std::vector<T>& v) {
 // The solver's vectors and tensors as the doubles the link carries, in
 // place (Vec3 and Mat3 are packed doubles): no copy of a field per step.
 static_assert(sizeof(Vec3) == 3 * sizeof(double) && sizeof(Mat3) == 9 * sizeof(double), "packed doubles");
-const double* doubles(const std::vector<Vec3>& v) { return &v.front().x; }
 double* doubles(std::vector<Vec3>& v) { return &v.front().x; }
 const double* doubles(const std::vector<Mat3>& v) { return &v.front().m[0]; }
 
@@ -178,6 +177,8 @@ class CoupledRun {
   std::size_t n_ = 0;
   std::vector<double> eps_, beta_;
   std::vector<Vec3> source_, vp_;
+  std::vector<Vec3> u_, grad_p_;  // the fields FIELDS carries, kept between steps (FlowSolver::coupling_fields)
+  std::vector<Mat3> grad_u_;
   std::unique_ptr<FluidFrames> frames_;
   std::unique_ptr<MonitorLog> monitors_;
   double next_frame_ = INFINITY, end_time_ = 0.0;
@@ -313,20 +314,19 @@ void CoupledRun::write_fluid_checkpoint_now(long step) {
 // step (He et al. 2020, Fig. 2).
 void CoupledRun::exchange(long step) {
   double t = monotonic_seconds();
-  const std::vector<Vec3> u = solver_->cell_velocity();
-  const std::vector<Mat3> gu = solver_->velocity_gradient();
-  const std::vector<Vec3> gp = solver_->pressure_gradient();
+  solver_->coupling_fields(u_, grad_u_, grad_p_);
   times_.call = monotonic_seconds();
   times_.prepare = times_.call - t;
-  if (winnow_exchange(link_.get(), step, cfd_.fluid.density, cfd_.fluid.viscosity, cfd_.solver.time_step, doubles(u),
-                      doubles(gu), doubles(gp), eps_.data(), doubles(source_), beta_.data(), doubles(vp_)) != WINNOW_OK)
+  if (winnow_exchange(link_.get(), step, cfd_.fluid.density, cfd_.fluid.viscosity, cfd_.solver.time_step,
+                      doubles(u_), doubles(grad_u_), doubles(grad_p_), eps_.data(), doubles(source_), beta_.data(),
+                      doubles(vp_)) != WINNOW_OK)
     throw std::runtime_error(fmt::format("CFD step {}: {}", step, winnow_last_error(link_.get())));
   if (winnow_dem_summary(link_.get(), summary_) != WINNOW_OK)
     throw std::runtime_error("the DEM server sent no summary (it must grant DEM_SUMMARY)");
   winnow_exchange_timings(link_.get(), times_.exchange);
   t = monotonic_seconds();
   solver_->set_void_fraction(eps_);
-  solver_->set_particle_momentum(source_, beta_, u);
+  solver_->set_particle_momentum(source_, beta_, u_);
   times_.apply = monotonic_seconds() - t;
   // The server's step is inside the wait; the rest of the wait is its
   // reading, decoding and encoding (dem_timing.csv has the detail).

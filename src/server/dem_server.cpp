@@ -144,7 +144,8 @@ class DemServer {
   std::unique_ptr<Progress> progress_;
   std::unique_ptr<OutletLog> outlet_log_;
   double next_frame_ = INFINITY, next_checkpoint_ = INFINITY, next_outlet_row_ = INFINITY;
-  CellCouplingResult::Host results_;
+  CellCouplingResult::Host results_;  // the last RESULTS' arrays, kept between steps
+  FluidState fields_;                 // the last FIELDS' arrays, kept between steps
   double summary_[WINNOW_DEM_SUMMARY_VALUES] = {};
   TransferCounters step_copies_;  // host<->device copies of the CFD steps served
   long copied_steps_ = 0;
@@ -434,7 +435,7 @@ void DemServer::check_results(std::int64_t step) const {
 
 void DemServer::send_results(std::int64_t step) {
   double t = monotonic_seconds();
-  results_ = coupling_->cell_results().download();
+  coupling_->cell_results().download_into(results_);
   times_.download += monotonic_seconds() - t;
   check_results(step);
   for (Part& p : parts_) {
@@ -463,7 +464,7 @@ void DemServer::send_results(std::int64_t step) {
 void DemServer::handle_fields(std::int64_t step, std::vector<ReceivedMessage>& messages) {
   double t = monotonic_seconds();
   times_.busy_start = t;
-  FluidState f;
+  FluidState& f = fields_;  // kept between steps: resizing to the same count allocates nothing
   double dt = 0.0;
   f.velocity.resize(cells_);
   f.velocity_gradient.resize(cells_);

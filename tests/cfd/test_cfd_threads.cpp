@@ -20,6 +20,10 @@ namespace {
 struct Fields {
   std::vector<Vec3> u, grad_p;
   std::vector<Mat3> grad_u;
+  // The same three from coupling_fields (what a coupled step sends), its
+  // vectors reused from an earlier call.
+  std::vector<Vec3> sent_u, sent_grad_p;
+  std::vector<Mat3> sent_grad_u;
   std::vector<double> p;
   std::vector<int> iterations;
 };
@@ -43,7 +47,9 @@ Fields run(int threads, bool multigrid, bool bdf2_distributor) {
   std::vector<double> eps(n), beta(n);
   std::vector<Vec3> src(n), ustar(n);
   Fields f;
+  f.sent_u.assign(7, Vec3{1, 2, 3});  // a wrong size and stale values: coupling_fields must replace them
   for (int step = 0; step < 8; ++step) {
+    s.coupling_fields(f.sent_u, f.sent_grad_u, f.sent_grad_p);
     if (bdf2_distributor && step == 5) s.set_time_step(3e-4);  // variable-step BDF2
     const std::vector<Vec3> u = s.cell_velocity();
     for (int k = 0; k < grid.nz(); ++k)
@@ -66,6 +72,7 @@ Fields run(int threads, bool multigrid, bool bdf2_distributor) {
   f.grad_u = s.velocity_gradient();
   f.grad_p = s.pressure_gradient();
   f.p = s.pressure();
+  s.coupling_fields(f.sent_u, f.sent_grad_u, f.sent_grad_p);
   return f;
 }
 
@@ -86,6 +93,10 @@ TEST(CfdThreads, OneAndTwoThreadsGiveIdenticalBits) {
     EXPECT_TRUE(same_bits(one.grad_p, two.grad_p));
     EXPECT_TRUE(same_bits(one.p, two.p));
     EXPECT_EQ(one.iterations, two.iterations);
+    // A consistency test: the fields sent are the getters' to the bit.
+    EXPECT_TRUE(same_bits(one.sent_u, one.u));
+    EXPECT_TRUE(same_bits(one.sent_grad_u, one.grad_u));
+    EXPECT_TRUE(same_bits(one.sent_grad_p, one.grad_p));
     EXPECT_GT(test::max_speed(one.u), 0.0);
   }
   omp_set_num_threads(before);
