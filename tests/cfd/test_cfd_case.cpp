@@ -3,6 +3,7 @@
 // time scheme, the viscous stress; bad values refused with the file, line
 // and key.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -30,7 +31,8 @@ velocity = [0.0, 0.0, 0.3]
 )";
 
 std::string write_case(const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "winnow_cfd_case_tests";
+  // One folder per process: ctest -j runs this file's tests side by side.
+  const auto dir = std::filesystem::temp_directory_path() / ("winnow_cfd_case_tests_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const auto path = dir / "case.toml";
   std::ofstream(path) << text;
