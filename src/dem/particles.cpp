@@ -35,13 +35,15 @@ void HostParticles::append(const HostParticles& o) {
   id.insert(id.end(), o.id.begin(), o.id.end());
 }
 
-std::vector<std::size_t> HostParticles::index_by_id() const {
+std::vector<std::size_t> index_by_id(const std::vector<std::int64_t>& ids) {
   std::int64_t max_id = -1;
-  for (std::int64_t i : id) max_id = i > max_id ? i : max_id;
+  for (std::int64_t i : ids) max_id = i > max_id ? i : max_id;
   std::vector<std::size_t> index(std::size_t(max_id + 1), std::size_t(-1));
-  for (std::size_t k = 0; k < id.size(); ++k) index[std::size_t(id[k])] = k;
+  for (std::size_t k = 0; k < ids.size(); ++k) index[std::size_t(ids[k])] = k;
   return index;
 }
+
+std::vector<std::size_t> HostParticles::index_by_id() const { return winnow::index_by_id(id); }
 
 void Particles::upload(const HostParticles& h) {
   pos.assign(h.pos);

@@ -40,6 +40,10 @@ struct HostParticles {
   std::vector<std::size_t> index_by_id() const;
 };
 
+// The index of each id in `ids` (size max id + 1; std::size_t(-1) for an id
+// not present): ids need not be dense.
+std::vector<std::size_t> index_by_id(const std::vector<std::int64_t>& ids);
+
 // Per-particle int arrays owned elsewhere (a coupling's host cells) that
 // must follow the particles through every re-sort, removal and insertion.
 // A copy of a Particles does not carry them (its owner did not attach to it).

@@ -201,8 +201,6 @@ DemState read_checkpoint(const std::string& path) {
   const std::size_t m = l.partner.size();
   for (int j : l.partner)
     if (j < 0 || std::size_t(j) >= n) r.fail("a neighbour index is out of range");
-  for (int q : l.reverse_slot)
-    if (q < 0 || std::size_t(q) >= m) r.fail("a reverse-slot index is out of range");
   for (const std::vector<int>* rows : {&l.row_start, &l.reverse_start}) {
     if (rows->size() != n + 1 || rows->front() != 0 || std::size_t(rows->back()) != m)
       r.fail("the neighbour-list rows do not match the pair count");

@@ -1,6 +1,5 @@
 #include "formats/frame_writer.hpp"
 
-#include <algorithm>
 #include <filesystem>
 #include <fmt/format.h>
 
@@ -27,17 +26,11 @@ ParticleColumn column_of(std::string name, std::string type, int components, con
 // The particles' indices in id order (frames list particles by id, so a
 // frame does not depend on the memory order the neighbour list chose).
 std::vector<int> order_by_id(const DeviceArray<std::int64_t>& ids_on_device) {
-  const std::vector<std::int64_t> ids = ids_on_device.to_host();
-  std::int64_t max_id = -1;
-  for (std::int64_t i : ids) max_id = std::max(max_id, i);
-  std::vector<int> at_id(std::size_t(max_id + 1), -1);
-  for (std::size_t k = 0; k < ids.size(); ++k) at_id[std::size_t(ids[k])] = int(k);
-  std::size_t n = 0;
-  for (int k : at_id)
-    if (k >= 0) at_id[n++] = k;
-  at_id.resize(n);
-  at_id.shrink_to_fit();
-  return at_id;
+  std::vector<int> order;
+  order.reserve(ids_on_device.size());
+  for (std::size_t k : index_by_id(ids_on_device.to_host()))
+    if (k != std::size_t(-1)) order.push_back(int(k));
+  return order;
 }
 
 }  // namespace
