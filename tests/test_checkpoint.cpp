@@ -12,6 +12,7 @@
 #include "drivers/dem_run.hpp"
 #include "formats/case_file.hpp"
 #include "formats/checkpoint.hpp"
+#include "formats/section_file.hpp"
 
 using namespace winnow;
 using namespace winnow::test;
@@ -72,6 +73,41 @@ TEST(Checkpoint, RestartAtStepKEndsBitIdentical) {
   EXPECT_EQ(second.neighbors().rebuild_count(), straight.neighbors().rebuild_count());
 }
 
+// A checkpoint written before the wall springs were split (one w.history
+// section: the tangential and rolling spring of each wall contact side by
+// side) still restarts, and continues bit for bit.
+TEST(Checkpoint, WallSpringsOfBeforeTheSplitStillRestart) {
+  const Scene s = pour();  // elastic-plastic rolling: rolling springs at the walls
+  DemSystem straight = s.make(), first = s.make();
+  straight.run(1600);
+  first.run(1100);
+  const std::string path = scratch_file("split.wnc"), old = scratch_file("history.wnc");
+  write_checkpoint(path, first.save());
+  const SectionFileKind kind{"WINNOWCK", checkpoint_format_version, "Winnow checkpoint"};
+  SectionReader r(kind, path);
+  r.parse();
+  const std::vector<Vec3> shear = r.get<Vec3>("w.shear"), rolling = r.get<Vec3>("w.rolling");
+  ASSERT_EQ(shear.size(), rolling.size());
+  std::vector<ContactHistory> both(shear.size());
+  std::size_t rolling_held = 0;
+  for (std::size_t k = 0; k < both.size(); ++k) {
+    both[k] = {shear[k], rolling[k]};
+    rolling_held += norm(rolling[k]) > 0.0;
+  }
+  EXPECT_GT(rolling_held, 0u);
+  SectionWriter w(kind);
+  for (const std::string& tag : r.tags()) w.section(tag, r.view(tag));
+  w.section("w.history", both);
+  {
+    AtomicFile f(old);
+    w.write_to(f);
+    f.commit(Durability::synced);
+  }
+  DemSystem second = s.make();
+  second.restore(read_checkpoint(old));
+  second.run(500);
+  EXPECT_TRUE(same_particle_bits(straight.particles_by_id(), second.particles_by_id()));
+}
 
 // The checkpoint streamed from the running system's arrays (state_view, the
 // writer's path for runs) is byte for byte the file written from its host

@@ -7,6 +7,7 @@
 // (a slot per particle, springs stored wall by wall) continues bit for bit.
 #include <gtest/gtest.h>
 
+#include <utility>
 
 #include "dem_test_support.hpp"
 
@@ -60,7 +61,7 @@ TEST(WallContacts, SlotsAreHeldByParticlesNearAWallOnly) {
   }
   std::printf("  %zu of %zu particles hold a slot\n", st.walls.active.size(), p.size());
   EXPECT_EQ(st.walls.active.size(), near);
-  EXPECT_EQ(st.walls.history.size(), near * s.walls.size());
+  EXPECT_EQ(st.walls.shear.size(), near * s.walls.size());
   EXPECT_LT(near, p.size());
   EXPECT_GT(near, 0u);
 }
@@ -93,19 +94,57 @@ TEST(WallContacts, StateOfBeforeSlotsContinuesBitForBit) {
   const std::size_t n = now.particles.size(), nw = s.walls.size();
   DemState old = now;
   old.walls.slot.clear();
-  old.walls.history.assign(nw * n, ContactHistory{});
+  old.walls.shear.assign(nw * n, Vec3{});
+  old.walls.rolling.assign(now.walls.rolling.empty() ? 0 : nw * n, Vec3{});
   old.walls.active.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     const int k = now.walls.slot[i];
     if (k < 0) continue;
     old.walls.active[i] = now.walls.active[std::size_t(k)];
-    for (std::size_t w = 0; w < nw; ++w) old.walls.history[w * n + i] = now.walls.history[std::size_t(k) * nw + w];
+    for (std::size_t w = 0; w < nw; ++w) {
+      old.walls.shear[w * n + i] = now.walls.shear[std::size_t(k) * nw + w];
+      if (!old.walls.rolling.empty()) old.walls.rolling[w * n + i] = now.walls.rolling[std::size_t(k) * nw + w];
+    }
   }
   DemSystem from_old = s.make();
   from_old.restore(old);
   sys.run(300);
   from_old.run(300);
   EXPECT_TRUE(same_particle_bits(sys.particles_by_id(), from_old.particles_by_id()));
+}
+
+// The rolling springs at walls are held only for the elastic-plastic rolling
+// model (the only one that reads them: 144 bytes a slot with six walls). A
+// constant-torque run holds none and restarts bit for bit; a state with
+// some restored into it drops them, and the run is the same.
+TEST(WallContacts, RollingSpringsAreHeldOnlyForTheElasticPlasticModel) {
+  auto nonzero = [](const std::vector<Vec3>& v) {
+    std::size_t c = 0;
+    for (const Vec3& x : v) c += norm(x) > 0.0;
+    return c;
+  };
+  DemSystem epsd = box_of_spheres().make();
+  const DemState with = rebuilt_after(epsd, 200);
+  EXPECT_EQ(with.walls.rolling.size(), with.walls.shear.size());
+  EXPECT_GT(nonzero(with.walls.rolling), 0u);
+
+  Scene cdt = box_of_spheres();
+  cdt.settings.contact.rolling = RollingModel::constant_torque;
+  DemSystem straight = cdt.make(), first = cdt.make();
+  straight.run(500);
+  first.run(200);
+  const DemState saved = first.save();
+  EXPECT_TRUE(saved.walls.rolling.empty());
+  EXPECT_GT(nonzero(saved.walls.shear), 0u);
+  DemState given = saved;
+  given.walls.rolling.assign(saved.walls.shear.size(), Vec3{1e-9, 0, 0});
+  for (const DemState* s : {&saved, &std::as_const(given)}) {
+    DemSystem resumed = cdt.make();
+    resumed.restore(*s);
+    resumed.run(300);
+    EXPECT_TRUE(same_particle_bits(straight.particles_by_id(), resumed.particles_by_id()))
+        << (s == &saved ? "restarted" : "restarted with rolling springs given");
+  }
 }
 
 // Slots out of order, shared, or beyond the pool are refused.
@@ -132,7 +171,7 @@ TEST(WallContacts, InconsistentSlotsAreRefused) {
   beyond.walls.slot[second] = int(good.walls.active.size());
   EXPECT_NE(refused(beyond).find("beyond"), std::string::npos);
   DemState short_springs = good;
-  short_springs.walls.history.pop_back();
+  short_springs.walls.shear.pop_back();
   EXPECT_NE(refused(short_springs).find("springs do not match"), std::string::npos);
 }
 

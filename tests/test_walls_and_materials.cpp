@@ -99,8 +99,8 @@ TEST(Integrator, ExternalForceAndTorqueHook) {
   Scene s;
   s.materials.push_back(material(1e7, 0.3, 1000.0, 0.5, 0.3));
   s.add_sphere({0, 0, 0}, {}, 0.01);
-  s.particles.ext_force[0] = {1e-3, 0, -2e-3};
-  s.particles.ext_torque[0] = {0, 0, 1e-6};
+  s.particles.ext_force = {{1e-3, 0, -2e-3}};
+  s.particles.ext_torque = {{0, 0, 1e-6}};
   s.settings.time_step = 1e-4;
   DemSystem sys = s.make();
   sys.run(1000);
@@ -110,6 +110,54 @@ TEST(Integrator, ExternalForceAndTorqueHook) {
   EXPECT_NEAR(p.pos[0].z, -2e-3 * t * t / (2 * m), 1e-12);
   EXPECT_NEAR(p.omega[0].z, 1e-6 * t / inertia, 1e-12);
   EXPECT_NEAR(p.force[0].x, 1e-3, 1e-18);
+}
+
+// The external force and torque arrays are held only once written (48 B a
+// sphere a DEM-only run does not need): a run without a hook holds neither,
+// and held arrays stay one per particle through appends (zero for the new
+// spheres, whichever side held them) and re-sorts.
+TEST(Particles, ExternalForceArraysAreHeldOnlyOnceWritten) {
+  HostParticles a, b;
+  a.add({0, 0, 0}, {}, 0.01, 1000.0, 0, 0);
+  a.add({1, 0, 0}, {}, 0.01, 1000.0, 0, 1);
+  EXPECT_TRUE(a.ext_force.empty());
+  b.add({2, 0, 0}, {}, 0.01, 1000.0, 0, 2);
+  b.ext_force = {{1, 2, 3}};
+  a.append(b);
+  a.add({3, 0, 0}, {}, 0.01, 1000.0, 0, 3);
+  ASSERT_EQ(a.ext_force.size(), 4u);
+  EXPECT_TRUE(a.ext_torque.empty());
+  for (std::size_t k : {0u, 1u, 3u}) EXPECT_EQ(norm(a.ext_force[k]), 0.0) << k;
+  EXPECT_EQ(a.ext_force[2].z, 3.0);
+
+  Particles p;
+  HostParticles one;
+  one.add({5, 0, 0}, {}, 0.01, 1000.0, 0, 9);
+  p.upload(one);
+  EXPECT_TRUE(p.ext_force.empty());
+  EXPECT_EQ(p.view().ext_force, nullptr);
+  p.append(b);  // held from here on, zero for the sphere before
+  ASSERT_EQ(p.ext_force.size(), 2u);
+  EXPECT_EQ(norm(p.ext_force.to_host()[0]), 0.0);
+  EXPECT_EQ(p.ext_force.to_host()[1].y, 2.0);
+  EXPECT_TRUE(p.ext_torque.empty());
+  p.hold_external_torque();
+  p.append(one);
+  EXPECT_EQ(p.ext_torque.size(), 3u);
+  p.permute(DeviceArray<int>(std::vector<int>{2, 1, 0}));
+  EXPECT_EQ(p.ext_force.to_host()[1].y, 2.0);
+  EXPECT_EQ(p.ext_force.size(), 3u);
+
+  Scene s;
+  s.materials.push_back(material(1e7, 0.3, 1000.0, 0.5, 0.3));
+  for (int k = 0; k < 8; ++k) s.add_sphere({0.03 * k, 0, 0.01 * (k % 2)}, {0.1, 0, 0}, 0.01);
+  s.settings.time_step = 1e-4;
+  DemSystem sys = s.make();
+  sys.run(200);
+  sys.rebuild_neighbor_list();
+  EXPECT_TRUE(sys.particles().ext_force.empty());
+  EXPECT_TRUE(sys.particles().ext_torque.empty());
+  EXPECT_TRUE(sys.particles_by_id().ext_force.empty());
 }
 
 // A state that turns non-finite stops the run at that step with a message

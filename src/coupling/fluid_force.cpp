@@ -11,6 +11,7 @@ void compute_fluid_forces(Particles& p, const FluidForceInputs& in, ParticleFlui
   out.drag_coefficient.resize(n);
   out.fluid_velocity.resize(n);
   out.void_fraction.resize(n);
+  p.hold_external_force();
   const ParticleView v = p.view();
   const FluidForceInputs c = in;
   int* cell_of = out.host_cell.data();

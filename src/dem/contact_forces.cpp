@@ -46,7 +46,8 @@ WINNOW_HD_INLINE void add_wall_contacts(const ForceContext& c, const ParticleVie
   const bool cohesive = U == UniformLaw::any && c.cohesive;  // a uniform law has no cohesion
   std::uint64_t active = 0;
   for (int w = 0; w < wc.n_walls; ++w) {
-    ContactHistory& h = wc.history[slot * std::size_t(wc.n_walls) + std::size_t(w)];
+    const std::size_t k = slot * std::size_t(wc.n_walls) + std::size_t(w);
+    ContactHistory h{wc.shear[k], wc.rolling ? wc.rolling[k] : Vec3{}};
     const std::uint64_t bit = w < 64 ? (std::uint64_t(1) << w) : 0;
     const Wall& wall = c.walls[w];
     Vec3 nrm;
@@ -55,7 +56,10 @@ WINNOW_HD_INLINE void add_wall_contacts(const ForceContext& c, const ParticleVie
     if (!touches && cohesive && (was_active & bit))
       touches = held_at_wall(wall, wall_pair(c, v, i, wall), v.pos[i], ri, nrm, overlap);
     if (!touches) {
-      if (bit == 0 || (was_active & bit)) h = ContactHistory{};
+      if (bit == 0 || (was_active & bit)) {
+        wc.shear[k] = Vec3{};
+        if (wc.rolling) wc.rolling[k] = Vec3{};
+      }
       continue;
     }
     active |= bit;
@@ -63,6 +67,8 @@ WINNOW_HD_INLINE void add_wall_contacts(const ForceContext& c, const ParticleVie
     const ContactGeometry g = wall_geometry(nrm, overlap, v.vel[i], v.omega[i], ri, v.mass[i],
                                             wall_surface_velocity(wall, at), wall_angular_velocity(wall));
     const ContactForce cf = contact_force<U>(g, wall_pair(c, v, i, wall), c.settings, c.dt, h);
+    wc.shear[k] = h.shear;
+    if (wc.rolling) wc.rolling[k] = h.rolling_torque;
     f += cf.normal_force + cf.tangential_force;
     t += ri * -cross(nrm, cf.tangential_force) + cf.rolling_torque;
   }
@@ -142,8 +148,10 @@ void sum_particle_forces_as(Particles& p, NeighborList& list, const ForceContext
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {
     const double ri = v.radius[i];
     // force/torque hold i's own pair row, summed by compute_pair_forces.
-    Vec3 f = v.force[i] + v.mass[i] * c.gravity + v.ext_force[i];
-    Vec3 t = v.torque[i] + v.ext_torque[i];
+    Vec3 f = v.force[i] + v.mass[i] * c.gravity;
+    Vec3 t = v.torque[i];
+    if (v.ext_force) f += v.ext_force[i];
+    if (v.ext_torque) t += v.ext_torque[i];
     for (int q = rev_rows[i]; q < rev_rows[i + 1]; ++q) {
       f += fj[q];
       t += tj[q];

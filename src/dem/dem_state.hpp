@@ -26,7 +26,8 @@ struct WallContactsState {
   // Per particle: its slot, or -1 (dem/wall_contacts.hpp). Empty in a
   // checkpoint of before slots, which held a slot per particle.
   std::vector<int> slot;
-  std::vector<ContactHistory> history;  // n_walls per slot
+  std::vector<Vec3> shear;    // tangential springs, n_walls per slot
+  std::vector<Vec3> rolling;  // rolling springs, n_walls per slot, or empty (none kept: zero)
   std::vector<std::uint64_t> active;    // per slot
   std::vector<MeshContactSlot> mesh_slots;  // kMeshContactSlots per particle, or none without meshes
 };

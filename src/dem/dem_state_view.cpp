@@ -17,7 +17,8 @@ DemStateView view_of(const DemState& s) {
     v.list.push_back({section, StateArray::of(field)});
   });
   v.wall_slot = StateArray::of(s.walls.slot);
-  v.wall_history = StateArray::of(s.walls.history);
+  v.wall_shear = StateArray::of(s.walls.shear);
+  v.wall_rolling = StateArray::of(s.walls.rolling);
   v.wall_active = StateArray::of(s.walls.active);
   v.mesh_slots = StateArray::of(s.walls.mesh_slots);
   v.outlet_count.assign(s.outlet_count.begin(), s.outlet_count.end());

@@ -47,7 +47,7 @@ struct DemStateView {
     StateArray array;
   };
   std::vector<ListSection> list;
-  StateArray wall_slot, wall_history, wall_active, mesh_slots;
+  StateArray wall_slot, wall_shear, wall_rolling, wall_active, mesh_slots;
   std::vector<std::int64_t> outlet_count;
   std::vector<double> outlet_mass;
   std::vector<Vec3> wall_positions;

@@ -41,7 +41,7 @@ DemSystem::DemSystem(HostParticles particles, std::vector<Wall> walls, std::vect
   particles_.upload(particles);
   particles = HostParticles{};  // on the device now
   for (const InsertionSpec& spec : settings_.insertions) inserters_.emplace_back(spec);
-  wall_contacts_.reset(particles_.size(), int(walls_.size()), !meshes_.empty());
+  wall_contacts_.reset(particles_.size(), int(walls_.size()), !meshes_.empty(), list_.keeps_rolling_springs());
   list_.rebuild(particles_, wall_contacts_);
   insert_due_particles();    // fills due at t = 0
   compute_forces(0.0, 0.0);  // F(t = 0) without advancing any spring
@@ -279,8 +279,8 @@ HostParticles DemSystem::particles_by_id() const {
     out.omega.push_back(sorted.omega[k]);
     out.force.push_back(sorted.force[k]);
     out.torque.push_back(sorted.torque[k]);
-    out.ext_force.push_back(sorted.ext_force[k]);
-    out.ext_torque.push_back(sorted.ext_torque[k]);
+    if (!sorted.ext_force.empty()) out.ext_force.push_back(sorted.ext_force[k]);
+    if (!sorted.ext_torque.empty()) out.ext_torque.push_back(sorted.ext_torque[k]);
     out.radius.push_back(sorted.radius[k]);
     out.mass.push_back(sorted.mass[k]);
     out.material.push_back(sorted.material[k]);

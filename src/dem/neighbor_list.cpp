@@ -625,6 +625,7 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
     old_touching.release();
     build_reverse(n_keep);
   }
+  release_build_scratch();  // before the partners' slots: not both at the build's peak
   const std::size_t m = partner.size();
   // The touching flags came over with the springs (a cohesive contact holds
   // at a gap only if it touched); the partners' slots start at zero, so a
@@ -640,6 +641,20 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   ++rebuilds_;
   device_synchronize("neighbour-list rebuild");
   build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void NeighborList::release_build_scratch() {
+  keys_.release();
+  order_.release();
+  counts_.release();
+  cell_start_.release();
+  cell_end_.release();
+  cells_.release();
+  bucket_start_.release();
+  cells_scratch_.release();
+  cell_index_.release();
+  cell_bucket_.release();
+  cell_perm_.release();
 }
 
 NeighborListState NeighborList::save() const {

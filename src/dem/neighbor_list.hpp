@@ -171,6 +171,10 @@ class NeighborList {
   DeviceArray<NeighborCell> cells_scratch_;
   DeviceArray<int> cell_index_, cell_bucket_, cell_perm_;
   DeviceArray<int> counts_;
+  // The sort keys, order, cell tables and counts above serve one build
+  // only: freed at its end (about 24 bytes a sphere between builds; the
+  // allocators reuse the memory, core/device_memory's pool on a GPU).
+  void release_build_scratch();
 };
 
 }  // namespace winnow

@@ -6,6 +6,44 @@
 
 namespace winnow {
 
+namespace {
+
+// An optional per-particle array (empty: zero for all) of n_a entries
+// grown by b's n_b: stays empty while both are; otherwise zero-filled
+// where either side held none.
+void append_optional(std::vector<Vec3>& a, std::size_t n_a, const std::vector<Vec3>& b, std::size_t n_b) {
+  if (a.empty() && b.empty()) return;
+  a.resize(n_a);
+  if (b.empty())
+    a.resize(n_a + n_b);
+  else
+    a.insert(a.end(), b.begin(), b.end());
+}
+
+void append_optional(DeviceArray<Vec3>& a, std::size_t n_a, const std::vector<Vec3>& b, std::size_t n_b) {
+  if (a.empty() && b.empty()) return;
+  if (a.empty()) {
+    a.resize(n_a);
+    a.fill_zero();
+  }
+  a.append(b.empty() ? std::vector<Vec3>(n_b) : b);
+}
+
+void assign_optional(DeviceArray<Vec3>& a, const std::vector<Vec3>& host) {
+  if (host.empty())
+    a.release();
+  else
+    a.assign(host);
+}
+
+void hold_zero(DeviceArray<Vec3>& a, std::size_t n) {
+  if (!a.empty() || n == 0) return;
+  a.resize(n);
+  a.fill_zero();
+}
+
+}  // namespace
+
 void HostParticles::add(Vec3 x, Vec3 v, double r, double density, int material_index, std::int64_t particle_id) {
   const double pi = 3.14159265358979323846;
   pos.push_back(x);
@@ -13,8 +51,8 @@ void HostParticles::add(Vec3 x, Vec3 v, double r, double density, int material_i
   omega.push_back({});
   force.push_back({});
   torque.push_back({});
-  ext_force.push_back({});
-  ext_torque.push_back({});
+  if (!ext_force.empty()) ext_force.push_back({});
+  if (!ext_torque.empty()) ext_torque.push_back({});
   radius.push_back(r);
   mass.push_back(density * 4.0 / 3.0 * pi * r * r * r);
   material.push_back(material_index);
@@ -22,13 +60,13 @@ void HostParticles::add(Vec3 x, Vec3 v, double r, double density, int material_i
 }
 
 void HostParticles::append(const HostParticles& o) {
+  append_optional(ext_force, size(), o.ext_force, o.size());
+  append_optional(ext_torque, size(), o.ext_torque, o.size());
   pos.insert(pos.end(), o.pos.begin(), o.pos.end());
   vel.insert(vel.end(), o.vel.begin(), o.vel.end());
   omega.insert(omega.end(), o.omega.begin(), o.omega.end());
   force.insert(force.end(), o.force.begin(), o.force.end());
   torque.insert(torque.end(), o.torque.begin(), o.torque.end());
-  ext_force.insert(ext_force.end(), o.ext_force.begin(), o.ext_force.end());
-  ext_torque.insert(ext_torque.end(), o.ext_torque.begin(), o.ext_torque.end());
   radius.insert(radius.end(), o.radius.begin(), o.radius.end());
   mass.insert(mass.end(), o.mass.begin(), o.mass.end());
   material.insert(material.end(), o.material.begin(), o.material.end());
@@ -51,8 +89,8 @@ void Particles::upload(const HostParticles& h) {
   omega.assign(h.omega);
   force.assign(h.force);
   torque.assign(h.torque);
-  ext_force.assign(h.ext_force);
-  ext_torque.assign(h.ext_torque);
+  assign_optional(ext_force, h.ext_force);
+  assign_optional(ext_torque, h.ext_torque);
   radius.assign(h.radius);
   mass.assign(h.mass);
   material.assign(h.material);
@@ -76,18 +114,20 @@ HostParticles Particles::download() const {
 }
 
 ParticleView Particles::view() {
-  return {pos.data(),       vel.data(),        omega.data(),  force.data(),    torque.data(), ext_force.data(),
-          ext_torque.data(), radius.data(),    mass.data(),   material.data(), id.data(),     pos.size()};
+  Vec3* ef = ext_force.empty() ? nullptr : ext_force.data();
+  Vec3* et = ext_torque.empty() ? nullptr : ext_torque.data();
+  return {pos.data(), vel.data(),  omega.data(),    force.data(), torque.data(), ef,
+          et,         radius.data(), mass.data(), material.data(), id.data(),   pos.size()};
 }
 
 void Particles::append(const HostParticles& h) {
+  append_optional(ext_force, size(), h.ext_force, h.size());
+  append_optional(ext_torque, size(), h.ext_torque, h.size());
   pos.append(h.pos);
   vel.append(h.vel);
   omega.append(h.omega);
   force.append(h.force);
   torque.append(h.torque);
-  ext_force.append(h.ext_force);
-  ext_torque.append(h.ext_torque);
   radius.append(h.radius);
   mass.append(h.mass);
   material.append(h.material);
@@ -95,6 +135,9 @@ void Particles::append(const HostParticles& h) {
   for (DeviceArray<int>* a : attached_.list)
     if (!a->empty()) a->append(std::vector<int>(h.size(), -1));
 }
+
+void Particles::hold_external_force() { hold_zero(ext_force, size()); }
+void Particles::hold_external_torque() { hold_zero(ext_torque, size()); }
 
 void Particles::attach(DeviceArray<int>* a) {
   if (std::find(attached_.list.begin(), attached_.list.end(), a) == attached_.list.end()) attached_.list.push_back(a);
@@ -105,7 +148,9 @@ void Particles::detach(DeviceArray<int>* a) {
 }
 
 void Particles::truncate(std::size_t n) {
-  for (DeviceArray<Vec3>* a : {&pos, &vel, &omega, &force, &torque, &ext_force, &ext_torque}) a->resize(n);
+  for (DeviceArray<Vec3>* a : {&pos, &vel, &omega, &force, &torque}) a->resize(n);
+  for (DeviceArray<Vec3>* a : {&ext_force, &ext_torque})
+    if (!a->empty()) a->resize(n);
   radius.resize(n);
   mass.resize(n);
   material.resize(n);
@@ -117,7 +162,8 @@ void Particles::truncate(std::size_t n) {
 void Particles::permute(const DeviceArray<int>& order) {
   const int* o = order.data();
   DeviceArray<Vec3> v3;
-  for (DeviceArray<Vec3>* a : {&pos, &vel, &omega, &force, &torque, &ext_force, &ext_torque}) permute_in_place(*a, o, v3);
+  for (DeviceArray<Vec3>* a : {&pos, &vel, &omega, &force, &torque, &ext_force, &ext_torque})
+    if (!a->empty()) permute_in_place(*a, o, v3);  // an empty one would take v3's memory
   DeviceArray<double> s;
   permute_in_place(radius, o, s);
   permute_in_place(mass, o, s);

@@ -16,7 +16,9 @@ struct ParticleView {
   Vec3* omega;
   Vec3* force;
   Vec3* torque;
-  Vec3* ext_force;   // hook for external (e.g. fluid) forces, summed each step
+  // Hooks for external (e.g. fluid) forces and torques, summed each step;
+  // null where the particles hold none (Particles::hold_external_force).
+  Vec3* ext_force;
   Vec3* ext_torque;
   double* radius;
   double* mass;
@@ -25,7 +27,8 @@ struct ParticleView {
   std::size_t n;
 };
 
-// Host copy of the particle state (input, output, tests).
+// Host copy of the particle state (input, output, tests). ext_force and
+// ext_torque are either empty (zero for every particle) or one per particle.
 struct HostParticles {
   std::vector<Vec3> pos, vel, omega, force, torque, ext_force, ext_torque;
   std::vector<double> radius, mass;
@@ -33,7 +36,8 @@ struct HostParticles {
   std::vector<std::int64_t> id;
 
   std::size_t size() const { return pos.size(); }
-  // Appends one sphere at rest-state defaults (no force, no spin).
+  // Appends one sphere at rest-state defaults (no force, no spin; an
+  // external force or torque held for the others is zero for it).
   void add(Vec3 x, Vec3 v, double r, double density, int material_index, std::int64_t particle_id);
   void append(const HostParticles& other);
   // Returns the index of each id (ids need not be dense).
@@ -65,6 +69,12 @@ class Particles {
   void permute(const DeviceArray<int>& order);
   // Keeps the first n particles.
   void truncate(std::size_t n);
+  // The external force and torque arrays are held only once something
+  // writes them (the coupling's fluid force, a test's hook): 48 bytes a
+  // sphere a DEM-only run does not need (issue 15's memory budget). These
+  // hold the array, zero, if it is not held yet; appended particles get zero.
+  void hold_external_force();
+  void hold_external_torque();
   // Adds particles at the end.
   void append(const HostParticles& h);
   // Keeps `a` (same length as the particles, or empty) in step with the
@@ -73,7 +83,8 @@ class Particles {
   void attach(DeviceArray<int>* a);
   void detach(DeviceArray<int>* a);
 
-  DeviceArray<Vec3> pos, vel, omega, force, torque, ext_force, ext_torque;
+  DeviceArray<Vec3> pos, vel, omega, force, torque;
+  DeviceArray<Vec3> ext_force, ext_torque;  // empty (zero) or one per particle
   DeviceArray<double> radius, mass;
   DeviceArray<int> material;
   DeviceArray<std::int64_t> id;

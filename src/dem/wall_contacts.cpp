@@ -33,15 +33,18 @@ void WallContacts::set_walls(const std::vector<Wall>& walls, bool moving) {
   walls_.assign(walls);
 }
 
-void WallContacts::reset(std::size_t n_particles, int n_walls, bool meshes) {
+void WallContacts::reset(std::size_t n_particles, int n_walls, bool meshes, bool rolling_springs) {
   n_ = n_particles;
   n_walls_ = n_walls;
   meshes_ = meshes;
+  rolling_springs_ = rolling_springs;
   mesh_slots.assign(std::vector<MeshContactSlot>(meshes ? kMeshContactSlots * n_particles : 0));
   const std::size_t slots = n_walls > 0 ? n_particles : 0;
   slot_.assign(n_walls > 0 ? identity_slots(0, n_particles) : std::vector<int>(n_particles, -1));
-  history.resize(std::size_t(n_walls) * slots);
-  history.fill_zero();
+  shear.resize(std::size_t(n_walls) * slots);
+  shear.fill_zero();
+  rolling.resize(rolling_springs ? shear.size() : 0);
+  rolling.fill_zero();
   active.resize(slots);
   active.fill_zero();
 }
@@ -50,15 +53,17 @@ void WallContacts::restore(const WallContactsState& s, std::size_t n_particles) 
   if (s.mesh_slots.size() != (meshes_ ? kMeshContactSlots * n_particles : 0))
     throw std::invalid_argument("mesh-contact state does not match the particle count and the case's meshes");
   std::vector<int> slots = s.slot;
-  std::vector<ContactHistory> springs = s.history;
+  std::vector<Vec3> springs = s.shear, rolls = s.rolling;
   if (slots.empty() && n_particles > 0) {
     // A state of before slots: one per particle, the springs stored wall by
     // wall ([wall * n + particle]); slots store them particle by particle.
     slots = s.n_walls > 0 ? identity_slots(0, n_particles) : std::vector<int>(n_particles, -1);
-    if (springs.size() == std::size_t(s.n_walls) * n_particles)
-      for (std::size_t i = 0; i < n_particles; ++i)
-        for (std::size_t w = 0; w < std::size_t(s.n_walls); ++w)
-          springs[i * std::size_t(s.n_walls) + w] = s.history[w * n_particles + i];
+    const std::size_t nw = std::size_t(s.n_walls);
+    for (std::size_t i = 0; i < n_particles; ++i)
+      for (std::size_t w = 0; w < nw; ++w) {
+        if (springs.size() == nw * n_particles) springs[i * nw + w] = s.shear[w * n_particles + i];
+        if (rolls.size() == nw * n_particles) rolls[i * nw + w] = s.rolling[w * n_particles + i];
+      }
   }
   if (slots.size() != n_particles)
     throw std::invalid_argument("wall-contact state does not match the particle count");
@@ -73,13 +78,16 @@ void WallContacts::restore(const WallContactsState& s, std::size_t n_particles) 
                                               pool));
     last = k;
   }
-  if (springs.size() != std::size_t(s.n_walls) * pool)
+  if (springs.size() != std::size_t(s.n_walls) * pool || (!rolls.empty() && rolls.size() != springs.size()))
     throw std::invalid_argument("wall-contact state: the springs do not match the slots");
+  if (!rolling_springs_) rolls.clear();  // nothing reads them
+  else if (rolls.empty()) rolls.assign(springs.size(), Vec3{});
   mesh_slots.assign(s.mesh_slots);
   n_ = n_particles;
   n_walls_ = s.n_walls;
   slot_.assign(slots);
-  history.assign(springs);
+  shear.assign(springs);
+  rolling.assign(rolls);
   active.assign(s.active);
 }
 
@@ -94,7 +102,8 @@ void WallContacts::grow(std::size_t n_new) {
   // Until the next rebuild says which are near a wall, each new particle
   // gets a slot of its own.
   slot_.append(identity_slots(active.size(), added));
-  history.append(std::vector<ContactHistory>(std::size_t(n_walls_) * added));
+  shear.append(std::vector<Vec3>(std::size_t(n_walls_) * added));
+  if (rolling_springs_) rolling.append(std::vector<Vec3>(std::size_t(n_walls_) * added));
   active.append(std::vector<std::uint64_t>(added, 0));
 }
 
@@ -143,16 +152,18 @@ void WallContacts::mark_near_walls(const Particles& p, std::size_t n_keep, doubl
 void WallContacts::move_slots(const DeviceArray<int>& order, std::size_t n_keep, const DeviceArray<int>& near,
                               const DeviceArray<int>& new_slot, std::size_t slots) {
   DeviceArray<int> slot(n_keep);
-  DeviceArray<ContactHistory> hist(std::size_t(n_walls_) * slots);
+  DeviceArray<Vec3> sh(std::size_t(n_walls_) * slots), ro(rolling_springs_ ? sh.size() : 0);
   DeviceArray<std::uint64_t> act(slots);
   int* sl = slot.data();
-  ContactHistory* h = hist.data();
+  Vec3* h = sh.data();
+  Vec3* r = rolling_springs_ ? ro.data() : nullptr;
   std::uint64_t* a = act.data();
   const int* nr = near.data();
   const int* ns = new_slot.data();
   const int* o = order.data();
   const int* old_slot = slot_.data();
-  const ContactHistory* old_h = history.data();
+  const Vec3* old_h = shear.data();
+  const Vec3* old_r = rolling.data();
   const std::uint64_t* old_a = active.data();
   const std::size_t nw = std::size_t(n_walls_);
   parallel_for(n_keep, [=] WINNOW_HD(std::size_t k) {
@@ -163,10 +174,15 @@ void WallContacts::move_slots(const DeviceArray<int>& order, std::size_t n_keep,
     const int s = ns[k], os = old_slot[o[k]];
     sl[k] = s;
     a[s] = os >= 0 ? old_a[os] : 0;
-    for (std::size_t w = 0; w < nw; ++w) h[std::size_t(s) * nw + w] = os >= 0 ? old_h[std::size_t(os) * nw + w] : ContactHistory{};
+    for (std::size_t w = 0; w < nw; ++w) {
+      const std::size_t to = std::size_t(s) * nw + w, from = std::size_t(os) * nw + w;
+      h[to] = os >= 0 ? old_h[from] : Vec3{};
+      if (r) r[to] = os >= 0 ? old_r[from] : Vec3{};
+    }
   });
   slot_.swap(slot);
-  history.swap(hist);
+  shear.swap(sh);
+  rolling.swap(ro);
   active.swap(act);
 }
 

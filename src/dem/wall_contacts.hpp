@@ -22,8 +22,11 @@
 namespace winnow {
 
 struct WallContactsView {
-  const int* slot;          // per particle: its slot in the pool, or -1 (no wall within reach)
-  ContactHistory* history;  // [slot * n_walls + wall]
+  const int* slot;  // per particle: its slot in the pool, or -1 (no wall within reach)
+  // Springs [slot * n_walls + wall]: tangential, and rolling (null unless
+  // the elastic-plastic rolling model, the only one that reads it, is used).
+  Vec3* shear;
+  Vec3* rolling;
   std::uint64_t* active;    // per slot: bit w set: wall w (w < 64) touched the particle last step
   int n_walls;
   MeshContactSlot* mesh_slots;  // kMeshContactSlots per particle; null without mesh walls
@@ -31,11 +34,13 @@ struct WallContactsView {
 
 class WallContacts {
  public:
-  // `meshes`: keep triangle-mesh contact slots too. Every particle starts
+  // `meshes`: keep triangle-mesh contact slots too; `rolling_springs`: keep
+  // a rolling spring per wall contact (only the elastic-plastic rolling
+  // model reads one: 144 bytes a slot with six walls). Every particle starts
   // with a slot; the first rebuild keeps those near a wall.
-  void reset(std::size_t n_particles, int n_walls, bool meshes = false);
+  void reset(std::size_t n_particles, int n_walls, bool meshes = false, bool rolling_springs = true);
   // Drops every particle, keeping the walls and meshes.
-  void clear() { reset(0, n_walls_, meshes_); }
+  void clear() { reset(0, n_walls_, meshes_, rolling_springs_); }
   // The walls where they are now and whether any moves: rebuilds test the
   // particles against them (a copy of static walls is kept; with moving
   // walls every particle keeps a slot, so none is needed).
@@ -48,21 +53,24 @@ class WallContacts {
   // Makes room for particles appended at the end (a slot each, no wall contact yet).
   void grow(std::size_t n_particles);
   WallContactsView view() {
-    return {slot_.data(), history.data(), active.data(), n_walls_, meshes_ ? mesh_slots.data() : nullptr};
+    return {slot_.data(), shear.data(),  rolling_springs_ ? rolling.data() : nullptr, active.data(), n_walls_,
+            meshes_ ? mesh_slots.data() : nullptr};
   }
   WallContactsState save() const {
-    return {n_walls_, slot_.to_host(), history.to_host(), active.to_host(), mesh_slots.to_host()};
+    return {n_walls_, slot_.to_host(), shear.to_host(), rolling.to_host(), active.to_host(), mesh_slots.to_host()};
   }
   // The same, as views of the device arrays (DemSystem::state_view).
   void add_to(DemStateView& v) const {
     v.n_walls = n_walls_;
     v.wall_slot = StateArray::of(slot_);
-    v.wall_history = StateArray::of(history);
+    v.wall_shear = StateArray::of(shear);
+    v.wall_rolling = StateArray::of(rolling);
     v.wall_active = StateArray::of(active);
     v.mesh_slots = StateArray::of(mesh_slots);
   }
   // Throws std::invalid_argument if the state does not fit n_particles (a
-  // state without slots is one of before slots: a slot per particle).
+  // state without slots is one of before slots: a slot per particle). Its
+  // rolling springs are dropped if this keeps none, zero if it had none.
   void restore(const WallContactsState& s, std::size_t n_particles);
   int n_walls() const { return n_walls_; }
   // Building blocks of permute() (public: CUDA lambdas).
@@ -75,12 +83,13 @@ class WallContacts {
  private:
   int n_walls_ = 0;
   bool meshes_ = false;
+  bool rolling_springs_ = true;
   std::size_t n_ = 0;
   std::vector<Wall> walls_host_;
   DeviceArray<Wall> walls_;
   bool walls_move_ = false;
   DeviceArray<int> slot_;
-  DeviceArray<ContactHistory> history;
+  DeviceArray<Vec3> shear, rolling;  // rolling: empty unless rolling_springs_
   DeviceArray<std::uint64_t> active;
   DeviceArray<MeshContactSlot> mesh_slots;
 };

@@ -78,7 +78,8 @@ void write_checkpoint(const std::string& path, const DemStateView& s, std::FILE*
   w.section("p.id", s.id);
   for (const DemStateView::ListSection& l : s.list) w.section(l.section, l.array);
   w.section("w.slot", s.wall_slot);
-  w.section("w.history", s.wall_history);
+  w.section("w.shear", s.wall_shear);
+  w.section("w.rolling", s.wall_rolling);
   w.section("w.active", s.wall_active);
   w.section("w.mesh_slots", s.mesh_slots);
   w.section("out.count", s.outlet_count);
@@ -118,6 +119,23 @@ void read_spheres(SectionReader& r, HostParticles& p) {
     if (len != p.pos.size()) r.fail("the particle sections differ in length");
 }
 
+// The wall springs: w.shear and w.rolling, or (written before they were
+// split) w.history, both springs of each contact side by side.
+void read_wall_springs(SectionReader& r, WallContactsState& w) {
+  if (r.has("w.shear")) {
+    w.shear = r.get<Vec3>("w.shear");
+    w.rolling = r.get<Vec3>("w.rolling");
+    return;
+  }
+  const std::vector<ContactHistory> both = r.get<ContactHistory>("w.history");
+  w.shear.resize(both.size());
+  w.rolling.resize(both.size());
+  for (std::size_t k = 0; k < both.size(); ++k) {
+    w.shear[k] = both[k].shear;
+    w.rolling[k] = both[k].rolling_torque;
+  }
+}
+
 }  // namespace
 
 HostParticles read_checkpoint_spheres(const std::string& path) {
@@ -149,14 +167,16 @@ DemState read_checkpoint(const std::string& path) {
   p.ext_torque = r.get<Vec3>("p.ext_torque");
   p.mass = r.get<double>("p.mass");
   const std::size_t n = p.size();
-  for (std::size_t len : {p.force.size(), p.torque.size(), p.ext_force.size(), p.ext_torque.size(), p.mass.size()})
+  for (std::size_t len : {p.force.size(), p.torque.size(), p.mass.size()})
     if (len != n) r.fail("the particle sections differ in length");
+  for (std::size_t len : {p.ext_force.size(), p.ext_torque.size()})  // empty: none held (zero)
+    if (len != n && len != 0) r.fail("the particle sections differ in length");
   NeighborListState& l = s.list;
   for_each_list_field(l, [&](const char* section, auto& field, ListFieldLength) {
     field = r.get<typename std::decay_t<decltype(field)>::value_type>(section);
   });
   if (r.has("w.slot")) s.walls.slot = r.get<int>("w.slot");  // absent before slots: one per particle
-  s.walls.history = r.get<ContactHistory>("w.history");
+  read_wall_springs(r, s.walls);
   s.walls.active = r.get<std::uint64_t>("w.active");
   s.walls.mesh_slots = r.get<MeshContactSlot>("w.mesh_slots");
   const std::vector<std::int64_t> taken = r.get<std::int64_t>("out.count");

@@ -111,6 +111,17 @@ class SectionReader {
   }
 
   bool has(const char* tag) const { return sections_.count(tag) != 0; }
+  // The sections not yet taken by get(), and one of them as a view of its
+  // bytes while this reader lives (tests rewrite files of older layouts so).
+  std::vector<std::string> tags() const {
+    std::vector<std::string> t;
+    for (const auto& s : sections_) t.push_back(s.first);
+    return t;
+  }
+  StateArray view(const std::string& tag) const {
+    const Section& s = sections_.at(tag);
+    return {s.data.data(), std::size_t(s.element_size), std::size_t(s.count), false};
+  }
 
   [[noreturn]] void fail(const std::string& why) const;
 
