@@ -66,3 +66,13 @@ add_test(NAME GpuCheck.DryRunQuick
                  --cpu-build ${CMAKE_BINARY_DIR} --cuda-build ${CMAKE_BINARY_DIR})
 set_tests_properties(GpuCheck.DryRunQuick PROPERTIES TIMEOUT 300
                      PASS_REGULAR_EXPRESSION "PASS compare_backends.*finished in [0-9]+ s with 0 failed step")
+
+# scripts/validate on its quickest case, into the build folder: the report's
+# driver, its tables and plots cannot rot unseen (the committed report in
+# docs/validation/ is made by the whole run). Not in the device-check and
+# sanitizer runs: the tests it runs are run there on their own.
+add_test(NAME Validation.ContactReportIsWrittenAndPasses
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/validate --only contact --force
+                 --build ${CMAKE_BINARY_DIR} --out ${CMAKE_BINARY_DIR}/validation_check)
+set_tests_properties(Validation.ContactReportIsWrittenAndPasses PROPERTIES TIMEOUT 300
+                     PASS_REGULAR_EXPRESSION "validate: contact: pass")

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "dem_test_support.hpp"
+#include "validation_table.hpp"
 
 namespace winnow::test {
 
@@ -18,8 +19,10 @@ struct ImpactRecord {
 };
 
 // Steps until particle 0 has touched and left its partner (another sphere of
-// radius r1 when two_spheres, else the plane z = 0).
-inline ImpactRecord record_impact(DemSystem& sys, bool two_spheres, long max_steps) {
+// radius r1 when two_spheres, else the plane z = 0). `curve`, if given,
+// gets a row (time, overlap, contact force) for every step in contact.
+inline ImpactRecord record_impact(DemSystem& sys, bool two_spheres, long max_steps,
+                                  validation::ValidationTable* curve = nullptr) {
   ImpactRecord rec;
   auto overlap_of = [&](const HostParticles& p) {
     if (two_spheres) return p.radius[0] + p.radius[1] - norm(p.pos[0] - p.pos[1]);
@@ -37,6 +40,7 @@ inline ImpactRecord record_impact(DemSystem& sys, bool two_spheres, long max_ste
     if (ov > 0.0) {
       rec.max_overlap = std::fmax(rec.max_overlap, ov);
       rec.max_force = std::fmax(rec.max_force, norm(p.force[0]));
+      if (curve) curve->add({t, ov, norm(p.force[0])});
     }
     if (ov <= 0.0 && prev > 0.0) {
       rec.t_end = t_prev + (t - t_prev) * prev / (prev - ov);

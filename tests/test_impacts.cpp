@@ -10,12 +10,21 @@
 
 using namespace winnow;
 using namespace winnow::test;
+using winnow::validation::ValidationTable;
 
 namespace {
 
 // Peak overlap, peak force and contact duration within 1% of Hertz theory,
-// and the theory itself within 1% of the published figures.
-void expect_hertz(const ImpactRecord& rec, const HertzImpact& h, const HertzImpact& published) {
+// and the theory itself within 1% of the published figures (1 %: the
+// published figures' three digits; the DEM's own error at 2,000 steps a
+// contact is about 0.1 %, docs/dem-physics.md). Recorded for the report.
+void expect_hertz(const std::string& name, const ImpactRecord& rec, const HertzImpact& h,
+                  const HertzImpact& published) {
+  ValidationTable t(name, {"max_overlap", "max_force", "duration", "hertz_max_overlap", "hertz_max_force",
+                           "hertz_duration", "published_max_overlap", "published_max_force", "published_duration",
+                           "tolerance"});
+  t.add({rec.max_overlap, rec.max_force, rec.t_end - rec.t_start, h.max_overlap, h.max_force, h.duration,
+         published.max_overlap, published.max_force, published.duration, 0.01});
   EXPECT_NEAR(rec.max_overlap, h.max_overlap, 0.01 * h.max_overlap);
   EXPECT_NEAR(rec.max_force, h.max_force, 0.01 * h.max_force);
   EXPECT_NEAR(rec.t_end - rec.t_start, h.duration, 0.01 * h.duration);
@@ -39,8 +48,9 @@ TEST(ChungOoi, Test1HeadOnSphereSphereMatchesHertzWithin1Percent) {
   const HertzImpact h = hertz_impact(0.5 * m, 0.5 * r, e_star, 2.0 * v);
   s.settings.time_step = h.duration / 2000.0;
   DemSystem sys = s.make();
-  const ImpactRecord rec = record_impact(sys, true, 10000);
-  expect_hertz(rec, h, {274e-6, 10.70e3, 40.4e-6});
+  ValidationTable curve("chung_ooi_1_curve", {"time", "overlap", "force"});
+  const ImpactRecord rec = record_impact(sys, true, 10000, &curve);
+  expect_hertz("chung_ooi_1", rec, h, {274e-6, 10.70e3, 40.4e-6});
   // Elastic: the spheres separate at the speed they met.
   EXPECT_NEAR(-rec.vel.x, v, 1e-3 * v);
 }
@@ -59,8 +69,9 @@ TEST(ChungOoi, Test2SpherePlaneMatchesHertzWithin1Percent) {
   const HertzImpact h = hertz_impact(sphere_mass(2699.0, r), r, e_star, v);
   s.settings.time_step = h.duration / 2000.0;
   DemSystem sys = s.make();
-  const ImpactRecord rec = record_impact(sys, false, 10000);
-  expect_hertz(rec, h, {49.7e-6, 11.37e3, 0.732e-3});
+  ValidationTable curve("chung_ooi_2_curve", {"time", "overlap", "force"});
+  const ImpactRecord rec = record_impact(sys, false, 10000, &curve);
+  expect_hertz("chung_ooi_2", rec, h, {49.7e-6, 11.37e3, 0.732e-3});
   EXPECT_NEAR(rec.vel.z, v, 1e-3 * v);
 }
 
@@ -125,17 +136,21 @@ double reference_restitution(double e_in, bool attractive) {
 TEST(ChungOoi, ConsistencyTest3RestitutionSweepNonAttractiveMatchesTheLawByRk4) {
   const double e_in[] = {0.1, 0.3, 0.5, 0.7, 0.9, 1.0};
   const double expected[] = {0.253, 0.397, 0.550, 0.718, 0.902, 1.0};
+  ValidationTable t("chung_ooi_3_clipped", {"e_in", "e_out", "rk4_reference", "tabulated", "tolerance"});
   for (int k = 0; k < 6; ++k) {
     const double e = rebound_restitution(e_in[k], false);
     const double ref = reference_restitution(e_in[k], false);
+    t.add({e_in[k], e, ref, expected[k], 0.01});
     EXPECT_NEAR(e, ref, 0.01 * ref) << "e_in = " << e_in[k];
     EXPECT_NEAR(e, expected[k], 0.01 * expected[k]) << "e_in = " << e_in[k];
   }
 }
 
 TEST(ChungOoi, Test3RestitutionSweepWithAttractionEqualsInputWithin1Percent) {
+  ValidationTable t("chung_ooi_3_attractive", {"e_in", "e_out", "tolerance"});
   for (double e_in : {0.1, 0.3, 0.5, 0.7, 0.9}) {
     const double e = rebound_restitution(e_in, true);
+    t.add({e_in, e, 0.01});
     EXPECT_NEAR(e, e_in, 0.01 * e_in) << "e_in = " << e_in;
     EXPECT_NEAR(reference_restitution(e_in, true), e_in, 1e-3 * e_in);
   }
@@ -175,11 +190,14 @@ TEST(ChungOoi, Test4ObliqueSlidingRegimeMatchesTheoryWithin1Percent) {
   const double mu = 0.092, e = 0.98, v = 3.9, r = 2.5e-3;
   const double angles[] = {40, 50, 60, 70, 80, 85};
   const double kharaz_et[] = {0.781, 0.845, 0.893, 0.932, 0.966, 0.983};
+  ValidationTable t("chung_ooi_4_sliding", {"angle_deg", "e_t", "spin", "theory_e_t", "theory_spin", "kharaz_e_t",
+                                            "tolerance_theory", "tolerance_kharaz"});
   for (int k = 0; k < 6; ++k) {
     const double th = angles[k] * pi / 180.0;
     const Oblique o = oblique_impact(angles[k]);
     const double et = 1.0 - mu * (1.0 + e) / std::tan(th);
     const double w = 5.0 * mu * (1.0 + e) * v * std::cos(th) / (2.0 * r);
+    t.add({angles[k], o.tangential_restitution, o.spin, et, w, kharaz_et[k], 0.01, 0.02});
     EXPECT_NEAR(o.tangential_restitution, et, 0.01 * et) << angles[k] << " deg";
     EXPECT_NEAR(o.spin, w, 0.01 * w) << angles[k] << " deg";
     EXPECT_NEAR(o.tangential_restitution, kharaz_et[k], 0.02 * kharaz_et[k]) << angles[k] << " deg";
@@ -196,10 +214,13 @@ TEST(ChungOoi, Test4ObliqueSlidingRegimeMatchesTheoryWithin1Percent) {
 TEST(ChungOoi, Test4ObliqueStickingRegimeAndAngularMomentum) {
   const double mu = 0.092, e = 0.98, v = 3.9, r = 2.5e-3;
   const double kharaz_et[] = {0.948, 0.687, 0.624, 0.616}, kharaz_spin[] = {19, 213, 378, 511};
+  ValidationTable t("chung_ooi_4_all", {"angle_deg", "e_t", "spin", "sliding_e_t", "sliding_spin"});
   for (double deg : {5.0, 10.0, 15.0, 20.0, 30.0, 40.0, 60.0, 85.0}) {
     const double th = deg * pi / 180.0;
     const Oblique o = oblique_impact(deg);
     const double w_from_momentum = 2.5 * (o.vt_in - o.vt_out) / r;
+    t.add({deg, o.tangential_restitution, o.spin, 1.0 - mu * (1.0 + e) / std::tan(th),
+           5.0 * mu * (1.0 + e) * v * std::cos(th) / (2.0 * r)});
     std::printf("  theta %4.0f deg: e_t %.4f (sliding theory %.4f), spin %.1f rad/s (sliding theory %.1f)\n", deg,
                 o.tangential_restitution, 1.0 - mu * (1.0 + e) / std::tan(th), o.spin,
                 5.0 * mu * (1.0 + e) * v * std::cos(th) / (2.0 * r));

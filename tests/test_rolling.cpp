@@ -8,9 +8,11 @@
 #include "dem/material.hpp"
 #include "dem/time_step.hpp"
 #include "dem_test_support.hpp"
+#include "validation_table.hpp"
 
 using namespace winnow;
 using namespace winnow::test;
+using winnow::validation::ValidationTable;
 
 namespace {
 
@@ -62,6 +64,11 @@ TEST(Rolling, SlidingSphereReachesPureRollingAtFiveSevenths) {
     v_prev = p.vel[0].x;
   }
   ASSERT_GT(t_hit, 0.0) << "never reached rolling";
+  {
+    ValidationTable t("sliding_to_rolling", {"time", "theory_time", "speed", "theory_speed", "distance",
+                                             "theory_distance", "tolerance"});
+    t.add({t_hit, t_roll, v_hit, 5.0 / 7.0 * v0, x_hit, 12.0 * v0 * v0 / (49.0 * mu * g), 0.01});
+  }
   EXPECT_NEAR(t_hit, t_roll, 0.01 * t_roll);
   EXPECT_NEAR(v_hit, 5.0 / 7.0 * v0, 0.01 * 5.0 / 7.0 * v0);
   const double x_roll = 12.0 * v0 * v0 / (49.0 * mu * g);
@@ -99,6 +106,7 @@ TEST(Rolling, ConstantTorqueStopsAfterPredictedDistance) {
   double spin = 0;
   const double x = rolling_stop_distance(RollingModel::constant_torque, mu_r, v0, &spin);
   const double expected = 7.0 * v0 * v0 / (10.0 * mu_r * g);
+  ValidationTable("rolling_stop_constant_torque", {"distance", "theory_distance", "tolerance"}).add({x, expected, 0.02});
   EXPECT_NEAR(x, expected, 0.02 * expected);
 }
 
@@ -110,6 +118,7 @@ TEST(Rolling, ElasticPlasticStopsAfterPredictedDistanceAndStaysAtRest) {
   double spin = 0;
   const double x = rolling_stop_distance(RollingModel::elastic_plastic, mu_r, v0, &spin);
   const double expected = 7.0 * v0 * v0 / (10.0 * mu_r * g);
+  ValidationTable("rolling_stop_elastic_plastic", {"distance", "theory_distance", "tolerance"}).add({x, expected, 0.02});
   EXPECT_NEAR(x, expected, 0.02 * expected);
   EXPECT_LT(std::fabs(spin) * radius, 1e-3 * v0);
 }

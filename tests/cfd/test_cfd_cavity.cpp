@@ -11,6 +11,7 @@
 
 #include <cstdio>
 
+#include "../validation_table.hpp"
 #include "cfd_test_support.hpp"
 
 using namespace winnow;
@@ -46,7 +47,9 @@ struct CavityResult {
   int pressure_iterations = 0;
 };
 
-CavityResult run_cavity(int n, bool multigrid) {
+// `record`, if given, names the centreline profiles' tables (RECORD_u: y, u;
+// RECORD_v: x, v) for the validation report.
+CavityResult run_cavity(int n, bool multigrid, const char* record = nullptr) {
   const Grid grid = Grid::uniform({0, 0, 0}, {1, 1, 1.0 / n}, n, n, 1);
   Boundaries bc = test::all(BoundaryKind::no_slip);
   bc[4].kind = bc[5].kind = BoundaryKind::periodic;
@@ -89,6 +92,11 @@ CavityResult run_cavity(int n, bool multigrid) {
   us.push_back(1.0);
   xs.push_back(1.0);
   vs.push_back(0.0);
+  if (record) {
+    validation::ValidationTable tu(std::string(record) + "_u", {"y", "u"}), tv(std::string(record) + "_v", {"x", "v"});
+    for (std::size_t k = 0; k < ys.size(); ++k) tu.add({ys[k], us[k]});
+    for (std::size_t k = 0; k < xs.size(); ++k) tv.add({xs[k], vs[k]});
+  }
   for (double x : us) r.u_min = std::min(r.u_min, x);
   for (double x : vs) {
     r.v_min = std::min(r.v_min, x);
@@ -104,7 +112,14 @@ CavityResult run_cavity(int n, bool multigrid) {
 }  // namespace
 
 TEST(CfdCavity, Re100MatchesGhia) {
-  const CavityResult r = run_cavity(48, true);
+  const CavityResult r = run_cavity(48, true, "cavity_48");
+  validation::ValidationTable t("cavity_48", {"u_deviation", "v_deviation", "tolerance", "steady", "steps"});
+  t.add({r.u_dev, r.v_dev, 0.012, r.steady ? 1.0 : 0.0, double(r.steps)});
+  validation::ValidationTable gu("ghia_u", {"y", "u"}), gv("ghia_v", {"x", "v"});
+  for (int k = 0; k < 17; ++k) {
+    gu.add({kGhiaY[k], kGhiaU[k]});
+    gv.add({kGhiaX[k], kGhiaV[k]});
+  }
   std::printf("cavity Re 100, 48^2: max |u - Ghia| %.4f, max |v - Ghia| %.4f (%d steps, %.2f ms/step, %.1f pressure it/step)\n",
               r.u_dev, r.v_dev, r.steps, 1e3 * r.seconds_per_step, double(r.pressure_iterations) / r.steps);
   ASSERT_TRUE(r.steady) << "no steady state within " << r.steps << " steps: the comparison would be meaningless";
@@ -131,9 +146,11 @@ TEST(CfdCavity, Re100MatchesGhia) {
 TEST(CfdCavity, Re100Resolution) {
   CavityResult r[3];
   const int sizes[3] = {32, 64, 96};
+  validation::ValidationTable t("cavity_resolution", {"cells", "u_deviation", "v_deviation", "u_min", "v_min", "v_max"});
   for (int k = 0; k < 3; ++k) {
     const int n = sizes[k];
     r[k] = run_cavity(n, true);
+    t.add({double(n), r[k].u_dev, r[k].v_dev, r[k].u_min, r[k].v_min, r[k].v_max});
     EXPECT_TRUE(r[k].steady) << n << "^2: no steady state within " << r[k].steps << " steps";
     std::printf("cavity %d^2: max |u - Ghia| %.4f, max |v - Ghia| %.4f, u_min %.4f, v_min %.4f, v_max %.4f (%d steps)\n",
                 n, r[k].u_dev, r[k].v_dev, r[k].u_min, r[k].v_min, r[k].v_max, r[k].steps);

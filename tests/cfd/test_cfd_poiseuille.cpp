@@ -12,6 +12,7 @@
 
 #include <cstdio>
 
+#include "../validation_table.hpp"
 #include "cfd_test_support.hpp"
 
 using namespace winnow;
@@ -21,7 +22,9 @@ namespace {
 
 constexpr double kH = 1.0, kMu = 0.5, kRho = 1.0, kG = 4.0;  // u_max = G H^2 / (8 mu) = 1
 
-double poiseuille_error(const std::vector<double>& yfaces, double* steady_time = nullptr) {
+// `profile`, if given, gets (y, u, exact) along one column of cells.
+double poiseuille_error(const std::vector<double>& yfaces, double* steady_time = nullptr,
+                        validation::ValidationTable* profile = nullptr) {
   Grid grid{{0.0, 0.25, 0.5, 0.75, 1.0}, yfaces, {0.0, 0.1}};
   Boundaries bc = test::all(BoundaryKind::periodic);
   bc[2].kind = bc[3].kind = BoundaryKind::no_slip;
@@ -45,6 +48,7 @@ double poiseuille_error(const std::vector<double>& yfaces, double* steady_time =
       const double exact = kG * y * (kH - y) / (2.0 * kMu);
       const Vec3 v = u[grid.index(i, j, 0)];
       worst = std::max(worst, std::fabs(v.x - exact) / u_max);
+      if (profile && i == 0) profile->add({y, v.x, exact});
       EXPECT_NEAR(v.y, 0.0, 1e-10);
       EXPECT_NEAR(v.z, 0.0, 1e-10);
     }
@@ -63,7 +67,8 @@ TEST(CfdPoiseuille, UniformGridWithinOnePercent) {
 TEST(CfdPoiseuille, StretchedGridWithinOnePercent) {
   const std::vector<double> y = stretched_faces(0.0, kH, 20, 2.5);
   std::printf("Poiseuille, stretched: wall cell %.4f, centre cell %.4f\n", y[1] - y[0], y[9] - y[8]);
-  const double err = poiseuille_error(y);
+  validation::ValidationTable profile("poiseuille_stretched_profile", {"y", "u", "exact"});
+  const double err = poiseuille_error(y, nullptr, &profile);
   std::printf("Poiseuille, stretched 20 cells: max error %.3e of u_max\n", err);
   EXPECT_LT(err, 0.01);
 }
@@ -73,9 +78,11 @@ TEST(CfdPoiseuille, StretchedGridWithinOnePercent) {
 // the coarsest, pre-asymptotic pair).
 TEST(CfdPoiseuille, Convergence) {
   double prev_u = 0.0, prev_s = 0.0;
+  validation::ValidationTable t("poiseuille_convergence", {"cells", "uniform_error", "stretched_error"});
   for (int n : {8, 16, 32, 64}) {
     const double eu = poiseuille_error(stretched_faces(0.0, kH, n, 0.0));
     const double es = poiseuille_error(stretched_faces(0.0, kH, n, 2.5));
+    t.add({double(n), eu, es});
     std::printf("n = %3d: uniform %.3e, stretched %.3e\n", n, eu, es);
     if (n > 8) {
       EXPECT_GT(std::log2(prev_u / eu), 1.8) << "uniform, n = " << n;

@@ -19,6 +19,7 @@
 #include <array>
 #include <cstdio>
 
+#include "../validation_table.hpp"
 #include "cfd_test_support.hpp"
 
 using namespace winnow;
@@ -103,6 +104,9 @@ TEST(CfdStress, ManufacturedVariableVoidFractionSecondOrder) {
   const double e16 = manufactured_error(16, ViscousStress::deviatoric);
   const double e32 = manufactured_error(32, ViscousStress::deviatoric);
   const double l32 = manufactured_error(32, ViscousStress::laplacian);
+  validation::ValidationTable t("manufactured_stress", {"cells", "error_full_stress"});
+  t.add({16.0, e16});
+  t.add({32.0, e32});
   std::printf("manufactured, full stress: error %.3e (16^2), %.3e (32^2), order %.2f; Laplacian stress only: %.3e (32^2)\n",
               e16, e32, std::log2(e16 / e32), l32);
   EXPECT_LT(e32, 0.01);

@@ -18,6 +18,7 @@
 
 #include <cstdio>
 
+#include "../validation_table.hpp"
 #include "cfd_test_support.hpp"
 
 using namespace winnow;
@@ -118,6 +119,8 @@ TEST(CfdTimeOrder, ShearWaveEulerFirstBdf2SecondOrder) {
   double e[2][3];
   for (int s = 0; s < 2; ++s)
     for (int r = 0; r < 3; ++r) e[s][r] = shear_wave_error(s ? TimeScheme::bdf2 : TimeScheme::euler, 10 << r);
+  validation::ValidationTable t("shear_wave_time_order", {"steps_per_period", "euler_error", "bdf2_error"});
+  for (int r = 0; r < 3; ++r) t.add({double(10 << r), e[0][r], e[1][r]});
   for (int s = 0; s < 2; ++s)
     std::printf("shear wave, %s: error at T with dt = T/10, T/20, T/40: %.3e %.3e %.3e; order %.3f, %.3f\n",
                 s ? "bdf2 " : "euler", e[s][0], e[s][1], e[s][2], order(e[s][0], e[s][1]), order(e[s][1], e[s][2]));
