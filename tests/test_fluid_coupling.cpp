@@ -11,9 +11,11 @@
 #include "dem/time_step.hpp"
 #include "coupling_test_support.hpp"
 #include "dem_test_support.hpp"
+#include "validation_table.hpp"
 
 using namespace winnow;
 using namespace winnow::test;
+using winnow::validation::ValidationTable;
 
 namespace {
 
@@ -58,6 +60,76 @@ TEST(FluidCoupling, SingleSphereReachesItsTerminalVelocity) {
   const HostParticles p = dem.particles_by_id();
   EXPECT_NEAR(-p.vel[0].z, 0.1373, 0.01 * 0.1373);
   EXPECT_NEAR(dem.time(), 0.15, 1e-9);
+}
+
+namespace {
+
+// Each law's drag on a single sphere (void fraction 1) at slip v, written
+// from the papers' correlations, not from coupling/drag_law.hpp.
+double single_sphere_drag(DragLawKind kind, double d, double rho, double mu, double v) {
+  const double re = rho * d * v / mu, stokes = 3.0 * pi * mu * d * v, dynamic = 0.5 * rho * v * v * pi * d * d / 4.0;
+  switch (kind) {
+    case DragLawKind::gidaspow:  // Wen & Yu (1966) at eps = 1: Schiller & Naumann's C_d
+    case DragLawKind::schiller_naumann:  // Schiller & Naumann (1933), Newton's 0.44 above Re 1000
+      return re < 1000.0 ? stokes * (1.0 + 0.15 * std::pow(re, 0.687)) : 0.44 * dynamic;
+    case DragLawKind::di_felice:  // Dallavalle (1948): C_d = (0.63 + 4.8 / sqrt(Re))^2
+      return std::pow(0.63 + 4.8 / std::sqrt(re), 2.0) * dynamic;
+    case DragLawKind::beetstra:  // Beetstra et al. (2007) at solid fraction 0
+      return stokes * (1.0 + 0.413 * re / 24.0 * (1.0 + 8.4 * std::pow(re, -0.343)) / (1.0 + 1.0 / std::sqrt(re)));
+  }
+  return NAN;
+}
+
+// The slip at which that drag balances weight less buoyancy, by bisection.
+double settling_velocity(DragLawKind kind, double d, double rho_p, double rho_f, double mu, double g) {
+  const double net_weight = (rho_p - rho_f) * g * pi / 6.0 * d * d * d;
+  double lo = 0.0, hi = 100.0;
+  for (int k = 0; k < 200; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (single_sphere_drag(kind, d, rho_f, mu, mid) < net_weight ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+}  // namespace
+
+// Settling of single glass spheres (rho 2500) in air (rho 1.2, mu 1.8e-5)
+// at particle Reynolds numbers 0.13 to 1060, for each drag law against its
+// own single-sphere correlation. Each sphere starts at rest in gas rising
+// at the correlation's settling velocity U (slip U), with a hydrostatic
+// pressure gradient, and is stepped for 10 of its relaxation times v_t / g
+// (the linearised approach is faster still above Stokes' regime): it then
+// moves at U - v_t, where v_t is the coupling's settling velocity. The
+// cells are 40 m, so that the sphere never leaves them and the void fraction
+// is 1 to 1e-12. Tolerance 1e-3: what is left of the start after 10
+// relaxation times is e^-10 = 5e-5 of U, and the law must equal its
+// correlation to rounding; the 1 % of the test above allowed a mistaken
+// exponent or constant in the correlation through.
+TEST(FluidCoupling, SettlingVelocityFromRe0p1To1000MatchesEachLawsSingleSphereCorrelation) {
+  const double rho_p = 2500.0, rho_f = 1.2, mu = 1.8e-5, g = 9.81;
+  ValidationTable table("settling_velocity", {"law", "diameter", "reynolds", "correlation", "winnow", "tolerance"});
+  for (DragLawKind kind : kAllDragLaws)
+    for (double d : {30e-6, 65e-6, 0.16e-3, 0.48e-3, 1.6e-3}) {
+      const double u = settling_velocity(kind, d, rho_p, rho_f, mu, g), tau = u / g;
+      Scene s;
+      s.materials.push_back(material(1e7, 0.3, rho_p, 0.5, 0.3));
+      s.settings.gravity = {0, 0, -g};
+      s.add_sphere({40, 40, 40}, {}, 0.5 * d);
+      s.settings.time_step = tau / 20.0;
+      DemSystem dem = s.make();
+      CouplingSettings cs;
+      cs.drag.kind = kind;
+      FluidCoupling coupling(dem, cs);
+      const FluidMesh mesh = cube_mesh(2, 40.0);
+      coupling.set_mesh(mesh, tau / 20.0);
+      FluidState fluid = still_fluid(mesh.size(), rho_f, mu, s.settings.gravity);
+      fluid.velocity.assign(mesh.size(), Vec3{0, 0, u});
+      coupling.set_fluid(fluid);
+      for (int step = 0; step < 200; ++step) coupling.advance();
+      const double v_t = u - dem.particles_by_id().vel[0].z;
+      table.add({double(int(kind)), d, rho_f * d * u / mu, u, v_t, 1e-3});
+      EXPECT_NEAR(v_t, u, 1e-3 * u) << drag_law_name(kind) << ", d = " << d << " m, Re = " << rho_f * d * u / mu;
+    }
 }
 
 // Eq. 13: the DEM step inside a CFD step is dt_F / ceil(dt_F / dt_P), and

@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "drivers/coupled_run.hpp"
+#include "validation_table.hpp"
 
 namespace fs = std::filesystem;
 
@@ -80,6 +81,7 @@ std::string bed_case(double inlet_velocity, const fs::path& dir) {
 struct PressureDrop {
   double mean = NAN;
   double standard_error = NAN;
+  double bed_height = NAN;  // its mean over the same window (monitors.csv)
 };
 
 PressureDrop mean_pressure_drop(double u, double end_time, double average_from, const std::string& name,
@@ -101,11 +103,14 @@ PressureDrop mean_pressure_drop(double u, double end_time, double average_from, 
   std::getline(in, line);
   std::vector<double> sum(batches, 0.0);
   std::vector<int> count(batches, 0);
+  double height_sum = 0.0;
   const double span = (end_time - average_from) / batches;
   while (std::getline(in, line)) {
     const double t = std::stod(line);
-    const double dp = std::stod(line.substr(line.find(',') + 1));
+    const std::size_t c1 = line.find(','), c2 = line.find(',', c1 + 1);
+    const double dp = std::stod(line.substr(c1 + 1)), height = std::stod(line.substr(c2 + 1));
     if (t < average_from - 1e-12) continue;
+    height_sum += height;
     const int b = std::min(batches - 1, int((t - average_from) / span));
     sum[b] += dp;
     ++count[b];
@@ -121,6 +126,9 @@ PressureDrop mean_pressure_drop(double u, double end_time, double average_from, 
   for (double m : means) var += (m - mean) * (m - mean) / (batches - 1);
   r.mean = mean;
   r.standard_error = std::sqrt(var / batches);
+  int samples = 0;
+  for (int c : count) samples += c;
+  r.bed_height = height_sum / samples;
   return r;
 }
 
@@ -143,6 +151,9 @@ TEST(Fluidization, PressureDropPlateausAtTheBedWeight) {
   std::printf("  U 0.7 m/s: mean bed pressure drop %.2f Pa over 0.2-0.6 s (standard error %.2f Pa); buoyant weight per "
               "area %.2f Pa (%+.2f%%)\n",
               dp.mean, dp.standard_error, w, 100.0 * (dp.mean / w - 1.0));
+  winnow::validation::ValidationTable("fluidization_plateau", {"velocity", "pressure_drop", "standard_error",
+                                                               "weight_per_area", "tolerance"})
+      .add({0.7, dp.mean, dp.standard_error, w, 0.03});
   EXPECT_LT(dp.standard_error / w, 0.03) << "too noisy for the 3 % below to mean anything";
   EXPECT_NEAR(dp.mean / w, 1.0, 0.03);
 }
@@ -159,7 +170,45 @@ TEST(Fluidization, MinimumFluidizationVelocityMatchesWenYu) {
   std::printf("  packed bed: dp %.2f Pa (standard error %.3f) at %.2f m/s, %.2f Pa (%.3f) at %.2f m/s; U_mf %.4f m/s, "
               "Wen-Yu %.4f m/s (%+.1f%%)\n",
               dp1, p1.standard_error, u1, dp2, p2.standard_error, u2, umf, wen_yu, 100.0 * (umf / wen_yu - 1.0));
+  winnow::validation::ValidationTable("minimum_fluidization", {"u_mf", "wen_yu", "tolerance"})
+      .add({umf, wen_yu, 0.05});
   EXPECT_LT(dp2, w) << "the bed must still be packed at " << u2 << " m/s";
   EXPECT_LT(std::max(p1.standard_error / dp1, p2.standard_error / dp2), 1e-3) << "the packed bed is not steady";
   EXPECT_NEAR(umf / wen_yu, 1.0, 0.05);
+}
+
+// The long version, run by scripts/validate (docs/validation/fluidization.md)
+// and skipped otherwise: the rising fluidization curve, each velocity from
+// 0.05 to 0.9 m/s from the same loose packing (packed velocities over 0.35
+// s, averaged from 0.25 s; fluidized ones over 0.6 s, from 0.2 s). Asserted:
+// the packed branch's pressure drop rises with the velocity and stays below
+// the bed weight, and the mean of the pressure drops from 1.5 U_mf (Wen &
+// Yu) up is the bed weight within 3 %: each has a standard error of about
+// 2 % (see the top), their mean of four about 1 %, so 3 % is three of them.
+TEST(Fluidization, CurveRisesToThePlateauLongVersion) {
+  if (winnow::validation::ValidationTable::folder().empty())
+    GTEST_SKIP() << "the long version: run by scripts/validate (WINNOW_VALIDATION_OUT)";
+  const double w = weight_per_area(), umf = wen_yu_minimum_fluidization();
+  winnow::validation::ValidationTable t("fluidization_curve", {"velocity", "pressure_drop", "standard_error",
+                                                               "bed_height", "weight_per_area", "wen_yu_u_mf"});
+  double last_packed = 0.0, plateau = 0.0;
+  int plateau_points = 0;
+  for (double u : {0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.6, 0.7, 0.8, 0.9}) {
+    const bool packed = u < umf;
+    const PressureDrop dp = packed ? mean_pressure_drop(u, 0.35, 0.25, "curve")
+                                   : mean_pressure_drop(u, 0.6, 0.2, "curve", 4);
+    std::printf("  U %.2f m/s: %.2f Pa (standard error %.2f), bed height %.2f mm\n", u, dp.mean,
+                dp.standard_error, 1e3 * dp.bed_height);
+    t.add({u, dp.mean, dp.standard_error, dp.bed_height, w, umf});
+    if (packed) {
+      EXPECT_GT(dp.mean, last_packed) << u << " m/s";
+      EXPECT_LT(dp.mean, w) << u << " m/s";
+      last_packed = dp.mean;
+    } else if (u >= 1.5 * umf) {
+      plateau += dp.mean / w;
+      ++plateau_points;
+    }
+  }
+  ASSERT_EQ(plateau_points, 4);
+  EXPECT_NEAR(plateau / plateau_points, 1.0, 0.03);
 }

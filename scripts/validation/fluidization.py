@@ -1,0 +1,95 @@
+"""Fluidization: the rising fluidization curve of a small periodic bed through
+`winnow run`, its plateau against the bed weight and its minimum
+fluidization velocity against Wen & Yu (tests/test_fluidization.cpp)."""
+import math
+
+from report import Check, column, read_table, run_gtests
+
+NAME = "fluidization"
+TITLE = "Fluidization: curve, plateau, minimum fluidization velocity"
+TESTS = [("tests/winnow_tests", "Fluidization.*")]
+
+# The bed of tests/test_fluidization.cpp.
+D, RHO_P, RHO_G, MU, N, SIDE = 1.2e-3, 1000.0, 1.205, 1.8e-5, 1280, 0.012
+
+
+def ergun(u, eps):
+    """Ergun (1952): the pressure gradient through a packed bed of spheres."""
+    return 150.0 * MU * u * (1 - eps) ** 2 / (eps ** 3 * D * D) + 1.75 * RHO_G * u * u * (1 - eps) / (eps ** 3 * D)
+
+
+def run(ctx, threads):
+    return run_gtests(ctx, NAME, TESTS[0][0], TESTS[0][1], threads)
+
+
+def page(ctx, plt):
+    data = ctx.data(NAME)
+    plateau, umf = read_table(data, "fluidization_plateau")[0], read_table(data, "minimum_fluidization")[0]
+    curve = read_table(data, "fluidization_curve")
+    w, wen_yu = curve[0]["weight_per_area"], curve[0]["wen_yu_u_mf"]
+    checks = [
+        Check("plateau at 0.7 m/s (0.2–0.6 s): pressure drop over buoyant weight per area", plateau["pressure_drop"] / w,
+              1.0, plateau["tolerance"], reference_name="(bed weight)"),
+        Check("minimum fluidization velocity from the packed bed's Ergun-form fit, m/s", umf["u_mf"], umf["wen_yu"],
+              umf["tolerance"], reference_name="(Wen & Yu)"),
+    ]
+    high = [r for r in curve if r["velocity"] >= 1.5 * wen_yu]
+    checks.append(Check(f"curve: mean pressure drop from 1.5 U_mf up ({len(high)} velocities) over the bed weight",
+                        sum(r["pressure_drop"] for r in high) / (len(high) * w), 1.0, 0.03,
+                        reference_name="(bed weight)"))
+    volume = N * math.pi / 6 * D ** 3
+    packed = [r for r in curve if r["velocity"] < wen_yu]
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    ax.errorbar(column(curve, "velocity"), column(curve, "pressure_drop"), yerr=column(curve, "standard_error"),
+                fmt="C0o", capsize=3, label="Winnow (mean ± standard error)")
+    ax.axhline(w, color="k", alpha=0.5, label="buoyant bed weight per area")
+    ax.axvline(wen_yu, color="C3", ls="--", alpha=0.6, label=f"U_mf, Wen & Yu: {wen_yu:.3f} m/s")
+    ax.axvline(umf["u_mf"], color="C2", ls=":", label=f"U_mf, from the packed bed: {umf['u_mf']:.3f} m/s")
+    us = [k / 100 for k in range(1, int(100 * wen_yu) + 1)]
+    eps = [1 - volume / (SIDE * SIDE * r["bed_height"]) for r in packed]
+    e = sum(eps) / len(eps)
+    h = sum(r["bed_height"] for r in packed) / len(packed)
+    ax.plot(us, [ergun(u, e) * h for u in us], "C1-", alpha=0.6,
+            label=f"Ergun at the packing's mean voidage {e:.3f}")
+    ax.set(xlabel="superficial gas velocity, m/s", ylabel="bed pressure drop, Pa",
+           title="fluidization curve (rising, each velocity from the packing)")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(ctx.figure("fluidization_curve.png"))
+    plt.close(fig)
+    body = BODY.replace("{EPS}", f"{e:.3f}").replace("{H}", f"{1e3 * h:.1f}")
+    return body, checks
+
+
+BODY = """
+A bed without side walls (periodic in x and y, so no wall friction carries
+any of its weight): 1,280 beads of 1.2 mm and 1000 kg/m³ (the bubbling
+bed's) in a 12 × 12 mm column, air (ρ = 1.205 kg/m³, μ = 1.8·10⁻⁵ Pa s)
+entering through the floor, Gidaspow's drag, 4 × 4 × 20 cells, run through
+`winnow run` (both processes, the socket, the built-in CFD). Each velocity
+starts from the same loose lattice.
+
+* **Plateau.** Above minimum fluidization the time-averaged bed pressure
+  drop must equal the buoyant weight per area, W/A = N m_p (1 − ρ_g/ρ_p) g /
+  A. The signal oscillates (the small bed slugs, period about 0.12 s,
+  standard deviation about 15 % of W/A), so the tolerance comes from
+  statistics: 0.2–0.6 s holds about 3.3 periods and the mean's standard
+  error is about 2 % of W/A; 3 % is 1.5 standard errors for the single
+  velocity of the short test, three for the mean of the curve's four
+  velocities from 1.5 U_mf up.
+* **Minimum fluidization.** Below it the bed is packed; from its pressure
+  drops at 0.10 and 0.20 m/s, ΔP = aU + bU² (Ergun's form), the velocity at
+  which ΔP reaches W/A is compared with Wen & Yu (1966), Re_mf = √(33.7² +
+  0.0408 Ar) − 33.7. Tolerance 5 %: Wen & Yu's constants are Ergun's for
+  spheres at ε_mf ≈ 0.41, and U_mf ∝ ε³/(1 − ε) moves 9 % per 0.01 of ε, so
+  5 % holds the packing to about ±0.005 of that ε.
+* **The curve** shows the packed branch against Ergun (1952) at the
+  packing's mean voidage ({EPS}, from the monitored bed height, {H} mm):
+  a guide, not a check, since a bed height uncertain by half a diameter
+  moves Ergun's pressure drop by about 17 %. The falling branch (the
+  velocity lowered step by step in one run, for the hysteresis) is not
+  made: the inlet velocity cannot yet be changed during a run.
+
+![Fluidization curve](figures/fluidization_curve.png)
+"""
