@@ -95,16 +95,16 @@ double settling_velocity(DragLawKind kind, double d, double rho_p, double rho_f,
 
 // Settling of single glass spheres (rho 2500) in air (rho 1.2, mu 1.8e-5)
 // at particle Reynolds numbers 0.13 to 1060, for each drag law against its
-// own single-sphere correlation. Each sphere starts at rest in gas rising
-// at the correlation's settling velocity U (slip U), with a hydrostatic
-// pressure gradient, and is stepped for 10 of its relaxation times v_t / g
-// (the linearised approach is faster still above Stokes' regime): it then
-// moves at U - v_t, where v_t is the coupling's settling velocity. The
-// cells are 40 m, so that the sphere never leaves them and the void fraction
-// is 1 to 1e-12. Tolerance 1e-3: what is left of the start after 10
-// relaxation times is e^-10 = 5e-5 of U, and the law must equal its
-// correlation to rounding; the 1 % of the test above allowed a mistaken
-// exponent or constant in the correlation through.
+// own single-sphere correlation. Each sphere starts falling at U in gas
+// rising at U, the correlation's settling velocity (slip 2 U), with a
+// hydrostatic pressure gradient, and is stepped for 20 of its relaxation
+// times v_t / g (the linearised approach is faster still above Stokes'
+// regime): it then moves at U - v_t, where v_t is the coupling's settling
+// velocity. The cells are 40 m, so that the sphere never leaves them and the
+// void fraction is 1 to 1e-12. Tolerance 1e-5: what is left of the start
+// after 20 relaxation times is e^-20 = 2e-9 of U, and the law must equal
+// its correlation to rounding; the 1 % of the test above let a mistaken
+// digit of a constant or an exponent through.
 TEST(FluidCoupling, SettlingVelocityFromRe0p1To1000MatchesEachLawsSingleSphereCorrelation) {
   const double rho_p = 2500.0, rho_f = 1.2, mu = 1.8e-5, g = 9.81;
   ValidationTable table("settling_velocity", {"law", "diameter", "reynolds", "correlation", "winnow", "tolerance"});
@@ -114,7 +114,7 @@ TEST(FluidCoupling, SettlingVelocityFromRe0p1To1000MatchesEachLawsSingleSphereCo
       Scene s;
       s.materials.push_back(material(1e7, 0.3, rho_p, 0.5, 0.3));
       s.settings.gravity = {0, 0, -g};
-      s.add_sphere({40, 40, 40}, {}, 0.5 * d);
+      s.add_sphere({40, 40, 40}, {0, 0, -u}, 0.5 * d);
       s.settings.time_step = tau / 20.0;
       DemSystem dem = s.make();
       CouplingSettings cs;
@@ -125,10 +125,10 @@ TEST(FluidCoupling, SettlingVelocityFromRe0p1To1000MatchesEachLawsSingleSphereCo
       FluidState fluid = still_fluid(mesh.size(), rho_f, mu, s.settings.gravity);
       fluid.velocity.assign(mesh.size(), Vec3{0, 0, u});
       coupling.set_fluid(fluid);
-      for (int step = 0; step < 200; ++step) coupling.advance();
+      for (int step = 0; step < 400; ++step) coupling.advance();
       const double v_t = u - dem.particles_by_id().vel[0].z;
-      table.add({double(int(kind)), d, rho_f * d * u / mu, u, v_t, 1e-3});
-      EXPECT_NEAR(v_t, u, 1e-3 * u) << drag_law_name(kind) << ", d = " << d << " m, Re = " << rho_f * d * u / mu;
+      table.add({double(int(kind)), d, rho_f * d * u / mu, u, v_t, 1e-5});
+      EXPECT_NEAR(v_t, u, 1e-5 * u) << drag_law_name(kind) << ", d = " << d << " m, Re = " << rho_f * d * u / mu;
     }
 }
 

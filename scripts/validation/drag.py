@@ -60,7 +60,10 @@ def page(ctx, plt):
               title="settled spheres against the correlations")
     ax[1].set(xlabel="particle Reynolds number", ylabel="v_t (Winnow) / v_t (correlation) − 1",
               title="relative error of the settling velocity")
-    ax[1].axhspan(-1e-3, 1e-3, color="0.9", label="tolerance")
+    tol = rows[0]["tolerance"]
+    ax[1].axhline(tol, color="0.6", ls="--", label=f"tolerance ±{tol:g}")
+    ax[1].axhline(-tol, color="0.6", ls="--")
+    ax[1].set_yscale("symlog", linthresh=1e-9)
     for a in ax:
         a.legend(fontsize=7)
         a.grid(alpha=0.3, which="both")
@@ -83,11 +86,11 @@ Gidaspow (1994) the dilute branch, Wen & Yu (1966), which at ε = 1 is the
 same; Dallavalle's (1948) C_d = (0.63 + 4.8/√Re)² for Di Felice (1994); and
 Beetstra, van der Hoef & Kuipers' (2007) fit at solid fraction 0.
 
-Each sphere starts at rest in gas rising at the reference settling velocity
-U and is stepped for ten relaxation times v_t/g; it then moves at U − v_t,
-which gives the coupling's settling velocity v_t. Tolerance 10⁻³: the
-transient left after ten relaxation times is e⁻¹⁰ ≈ 5·10⁻⁵ of U, and the
-law must equal its correlation to rounding.
+Each sphere starts falling at U in gas rising at U, the reference settling
+velocity (a slip of 2U), and is stepped for twenty relaxation times v_t/g;
+it then moves at U − v_t, which gives the coupling's settling velocity
+v_t. Tolerance 10⁻⁵: the transient left after twenty relaxation times is
+e⁻²⁰ ≈ 2·10⁻⁹ of U, and the law must equal its correlation to rounding.
 
 ![Settling](figures/drag_settling.png)
 """
