@@ -14,30 +14,38 @@ using winnow::validation::ValidationTable;
 
 namespace {
 
-// Peak overlap, peak force and contact duration within 1% of Hertz theory,
-// and the theory itself within 1% of the published figures (1 %: the
-// published figures' three digits; the DEM's own error at 2,000 steps a
-// contact is about 0.1 %, docs/dem-physics.md). Recorded for the report.
+// The impact against Hertz theory, and the theory against the published
+// figures. Tolerances, from what limits each (2,000 steps a contact):
+// * the peaks, 1e-5: the peak is sampled at the steps, and near it the
+//   overlap goes as cos(pi (t - t_m) / t_c), so sampling misses at most
+//   (pi / 4000)^2 / 2 = 3e-7 of it (measured: below 1e-7);
+// * the duration, 2e-3: the touch and the parting are interpolated between
+//   steps and the half-kicks shift them by about a step (measured 6.0e-4,
+//   1.2 steps; 2e-3 is four steps);
+// * the published figures, 0.2 %: half a unit of their last digit (274 um
+//   is 0.18 % of one; measured at most 0.09 %).
+// (The 1 % before all of this was a hundred times the error of the peaks.)
 void expect_hertz(const std::string& name, const ImpactRecord& rec, const HertzImpact& h,
                   const HertzImpact& published) {
+  const double peaks = 1e-5, duration = 2e-3, digits = 2e-3;
   ValidationTable t(name, {"max_overlap", "max_force", "duration", "hertz_max_overlap", "hertz_max_force",
                            "hertz_duration", "published_max_overlap", "published_max_force", "published_duration",
-                           "tolerance"});
+                           "tolerance_peaks", "tolerance_duration", "tolerance_published"});
   t.add({rec.max_overlap, rec.max_force, rec.t_end - rec.t_start, h.max_overlap, h.max_force, h.duration,
-         published.max_overlap, published.max_force, published.duration, 0.01});
-  EXPECT_NEAR(rec.max_overlap, h.max_overlap, 0.01 * h.max_overlap);
-  EXPECT_NEAR(rec.max_force, h.max_force, 0.01 * h.max_force);
-  EXPECT_NEAR(rec.t_end - rec.t_start, h.duration, 0.01 * h.duration);
-  EXPECT_NEAR(h.max_overlap, published.max_overlap, 0.01 * published.max_overlap);
-  EXPECT_NEAR(h.max_force, published.max_force, 0.01 * published.max_force);
-  EXPECT_NEAR(h.duration, published.duration, 0.01 * published.duration);
+         published.max_overlap, published.max_force, published.duration, peaks, duration, digits});
+  EXPECT_NEAR(rec.max_overlap, h.max_overlap, peaks * h.max_overlap);
+  EXPECT_NEAR(rec.max_force, h.max_force, peaks * h.max_force);
+  EXPECT_NEAR(rec.t_end - rec.t_start, h.duration, duration * h.duration);
+  EXPECT_NEAR(h.max_overlap, published.max_overlap, digits * published.max_overlap);
+  EXPECT_NEAR(h.max_force, published.max_force, digits * published.max_force);
+  EXPECT_NEAR(h.duration, published.duration, digits * published.duration);
 }
 
 }  // namespace
 
 // Test 1: two glass spheres, R = 10 mm, head-on at 10 m/s each (E 48 GPa,
 // nu 0.20, rho 2800). Hertz: d_max 274 um, F_max 10.70 kN, t_c 40.4 us.
-TEST(ChungOoi, Test1HeadOnSphereSphereMatchesHertzWithin1Percent) {
+TEST(ChungOoi, Test1HeadOnSphereSphereMatchesHertz) {
   Scene s;
   s.materials.push_back(material(48e9, 0.20, 2800.0, 1.0, 0.0));
   const double r = 0.010, v = 10.0;
@@ -57,7 +65,7 @@ TEST(ChungOoi, Test1HeadOnSphereSphereMatchesHertzWithin1Percent) {
 
 // Test 2: aluminium sphere (E 70 GPa, nu 0.30, rho 2699), R = 0.1 m, onto a
 // rigid plane at 0.2 m/s. Hertz: d_max 49.7 um, F_max 11.37 kN, t_c 0.732 ms.
-TEST(ChungOoi, Test2SpherePlaneMatchesHertzWithin1Percent) {
+TEST(ChungOoi, Test2SpherePlaneMatchesHertz) {
   Scene s;
   s.materials.push_back(material(70e9, 0.30, 2699.0, 1.0, 0.0));
   s.materials.push_back(rigid_like(s.materials[0]));
@@ -146,12 +154,16 @@ TEST(ChungOoi, ConsistencyTest3RestitutionSweepNonAttractiveMatchesTheLawByRk4) 
   }
 }
 
-TEST(ChungOoi, Test3RestitutionSweepWithAttractionEqualsInputWithin1Percent) {
+// With the attractive tail kept the rebound is the input restitution, what
+// the damping coefficient is chosen for. Within 3e-3: the step's error
+// grows as the damping does (measured 1.1e-3 at e = 0.1, below 2e-4 from
+// e = 0.3 up); the 1 % before was nine times the worst.
+TEST(ChungOoi, Test3RestitutionSweepWithAttractionEqualsInput) {
   ValidationTable t("chung_ooi_3_attractive", {"e_in", "e_out", "tolerance"});
   for (double e_in : {0.1, 0.3, 0.5, 0.7, 0.9}) {
     const double e = rebound_restitution(e_in, true);
-    t.add({e_in, e, 0.01});
-    EXPECT_NEAR(e, e_in, 0.01 * e_in) << "e_in = " << e_in;
+    t.add({e_in, e, 3e-3});
+    EXPECT_NEAR(e, e_in, 3e-3 * e_in) << "e_in = " << e_in;
     EXPECT_NEAR(reference_restitution(e_in, true), e_in, 1e-3 * e_in);
   }
 }
@@ -184,9 +196,12 @@ Oblique oblique_impact(double theta_deg) {
 
 // Test 4, sliding regime (theta > atan(3.5 mu (1+e)) = 32.5 deg): rigid-body
 // theory e_t = 1 - mu (1+e) cot(theta), |w'| = 5 mu (1+e) v cos(theta) / (2R)
-// (at 50 deg: 0.847 and 457 rad/s). Also against Kharaz et al. (2001)
-// measurements, within 2%.
-TEST(ChungOoi, Test4ObliqueSlidingRegimeMatchesTheoryWithin1Percent) {
+// (at 50 deg: 0.847 and 457 rad/s), within 1e-3: rigid-body theory leaves
+// out the contact's brief sticking phase while the Mindlin spring loads
+// (measured: at most 6e-5, at 40 deg; the 1 % before was 170 times it).
+// Also against Kharaz et al. (2001) measurements, within 2 % (their
+// scatter).
+TEST(ChungOoi, Test4ObliqueSlidingRegimeMatchesTheory) {
   const double mu = 0.092, e = 0.98, v = 3.9, r = 2.5e-3;
   const double angles[] = {40, 50, 60, 70, 80, 85};
   const double kharaz_et[] = {0.781, 0.845, 0.893, 0.932, 0.966, 0.983};
@@ -197,9 +212,9 @@ TEST(ChungOoi, Test4ObliqueSlidingRegimeMatchesTheoryWithin1Percent) {
     const Oblique o = oblique_impact(angles[k]);
     const double et = 1.0 - mu * (1.0 + e) / std::tan(th);
     const double w = 5.0 * mu * (1.0 + e) * v * std::cos(th) / (2.0 * r);
-    t.add({angles[k], o.tangential_restitution, o.spin, et, w, kharaz_et[k], 0.01, 0.02});
-    EXPECT_NEAR(o.tangential_restitution, et, 0.01 * et) << angles[k] << " deg";
-    EXPECT_NEAR(o.spin, w, 0.01 * w) << angles[k] << " deg";
+    t.add({angles[k], o.tangential_restitution, o.spin, et, w, kharaz_et[k], 1e-3, 0.02});
+    EXPECT_NEAR(o.tangential_restitution, et, 1e-3 * et) << angles[k] << " deg";
+    EXPECT_NEAR(o.spin, w, 1e-3 * w) << angles[k] << " deg";
     EXPECT_NEAR(o.tangential_restitution, kharaz_et[k], 0.02 * kharaz_et[k]) << angles[k] << " deg";
   }
 }

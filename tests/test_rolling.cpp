@@ -38,7 +38,10 @@ Scene resting_sphere(double mu, double mu_r, RollingModel model, Vec3 vel, Vec3 
 }  // namespace
 
 // Sliding without spin at v0 with friction mu: pure rolling at 5/7 v0 after
-// t = 2 v0 / (7 mu g), having travelled 12 v0^2 / (49 mu g). Within 1%.
+// t = 2 v0 / (7 mu g), having travelled 12 v0^2 / (49 mu g). Within 3e-3:
+// rolling is detected when the contact point's slip falls to 1e-3 v0,
+// which it does 1e-3 v0 / (3.5 mu g) early, 1e-3 of t (measured: time
+// -1.0e-3, speed +4e-4, distance -8e-4); the 1 % before was ten times that.
 TEST(Rolling, SlidingSphereReachesPureRollingAtFiveSevenths) {
   const double mu = 0.3, v0 = 1.0;
   Scene s = resting_sphere(mu, 0.0, RollingModel::none, {v0, 0, 0}, {}, {0, 0, -g});
@@ -67,12 +70,12 @@ TEST(Rolling, SlidingSphereReachesPureRollingAtFiveSevenths) {
   {
     ValidationTable t("sliding_to_rolling", {"time", "theory_time", "speed", "theory_speed", "distance",
                                              "theory_distance", "tolerance"});
-    t.add({t_hit, t_roll, v_hit, 5.0 / 7.0 * v0, x_hit, 12.0 * v0 * v0 / (49.0 * mu * g), 0.01});
+    t.add({t_hit, t_roll, v_hit, 5.0 / 7.0 * v0, x_hit, 12.0 * v0 * v0 / (49.0 * mu * g), 3e-3});
   }
-  EXPECT_NEAR(t_hit, t_roll, 0.01 * t_roll);
-  EXPECT_NEAR(v_hit, 5.0 / 7.0 * v0, 0.01 * 5.0 / 7.0 * v0);
+  EXPECT_NEAR(t_hit, t_roll, 3e-3 * t_roll);
+  EXPECT_NEAR(v_hit, 5.0 / 7.0 * v0, 3e-3 * 5.0 / 7.0 * v0);
   const double x_roll = 12.0 * v0 * v0 / (49.0 * mu * g);
-  EXPECT_NEAR(x_hit, x_roll, 0.01 * x_roll);
+  EXPECT_NEAR(x_hit, x_roll, 3e-3 * x_roll);
   // And it keeps rolling at that speed (no rolling resistance).
   sys.run(long(0.05 / sys.time_step()));
   p = sys.particles_by_id();
@@ -100,26 +103,30 @@ double rolling_stop_distance(RollingModel model, double mu_r, double v0, double*
 }  // namespace
 
 // Constant-torque rolling resistance M = mu_r R F_n: deceleration 5/7 mu_r g,
-// stop after 7 v0^2 / (10 mu_r g). Within 2%.
+// stop after 7 v0^2 / (10 mu_r g). Within 1e-4: the deceleration is
+// constant, which the integrator follows exactly, and the stop is found at
+// the first step with v <= 0, at most one step's travel (under 1e-6 of the
+// distance) late (measured 1e-6; the 2 % before was 20,000 times that).
 TEST(Rolling, ConstantTorqueStopsAfterPredictedDistance) {
   const double mu_r = 0.05, v0 = 0.1;
   double spin = 0;
   const double x = rolling_stop_distance(RollingModel::constant_torque, mu_r, v0, &spin);
   const double expected = 7.0 * v0 * v0 / (10.0 * mu_r * g);
-  ValidationTable("rolling_stop_constant_torque", {"distance", "theory_distance", "tolerance"}).add({x, expected, 0.02});
-  EXPECT_NEAR(x, expected, 0.02 * expected);
+  ValidationTable("rolling_stop_constant_torque", {"distance", "theory_distance", "tolerance"}).add({x, expected, 1e-4});
+  EXPECT_NEAR(x, expected, 1e-4 * expected);
 }
 
 // The elastic-plastic spring-dashpot model reaches the same plastic limit
-// torque while rolling, so it stops after the same distance (2%), and then
+// torque while rolling, so it stops after the same distance (1e-4, as above;
+// its spring adds a few 1e-6 while it loads: measured 7e-6), and then
 // comes to rest instead of chattering: |w| R < 1e-3 v0 afterwards.
 TEST(Rolling, ElasticPlasticStopsAfterPredictedDistanceAndStaysAtRest) {
   const double mu_r = 0.05, v0 = 0.1;
   double spin = 0;
   const double x = rolling_stop_distance(RollingModel::elastic_plastic, mu_r, v0, &spin);
   const double expected = 7.0 * v0 * v0 / (10.0 * mu_r * g);
-  ValidationTable("rolling_stop_elastic_plastic", {"distance", "theory_distance", "tolerance"}).add({x, expected, 0.02});
-  EXPECT_NEAR(x, expected, 0.02 * expected);
+  ValidationTable("rolling_stop_elastic_plastic", {"distance", "theory_distance", "tolerance"}).add({x, expected, 1e-4});
+  EXPECT_NEAR(x, expected, 1e-4 * expected);
   EXPECT_LT(std::fabs(spin) * radius, 1e-3 * v0);
 }
 

@@ -6,12 +6,22 @@ A vertical cylinder of diameter D from z = H_cone to z = H_cone + H_cyl on
 top of a cone narrowing to an orifice of diameter D_o at z = 0; the cone's
 half-angle from the vertical follows from the heights. N segments around.
 Run: python3 make_hopper.py [N]  (the committed hopper.stl uses N = 48).
+Other hoppers of the same 30-degree cone and bin (scripts/validation's
+Beverloo sweep): --orifice MM, --cylinder MM (the bin's height), --out PATH.
 """
+import argparse
 import math
-import sys
 
-D, D_O, H_CONE, H_CYL = 60.0, 24.0, 31.18, 70.0  # mm; cone half-angle 30 degrees
-N = int(sys.argv[1]) if len(sys.argv) > 1 else 48
+D, HALF_ANGLE = 60.0, 30.0  # mm, degrees from the vertical
+ap = argparse.ArgumentParser()
+ap.add_argument("segments", nargs="?", type=int, default=48)
+ap.add_argument("--orifice", type=float, default=24.0, help="orifice diameter, mm")
+ap.add_argument("--cylinder", type=float, default=70.0, help="height of the bin above the cone, mm")
+ap.add_argument("--out", default="hopper.stl")
+a = ap.parse_args()
+N, D_O, H_CYL = a.segments, a.orifice, a.cylinder
+# Rounded to 0.01 mm, as the committed hopper.stl's 31.18 mm cone was.
+H_CONE = round((D - D_O) / 2.0 / math.tan(math.radians(HALF_ANGLE)), 2)
 
 
 def ring(radius, z):
@@ -30,7 +40,7 @@ def band(lower, upper):
 
 orifice, shoulder, rim = ring(D_O / 2, 0.0), ring(D / 2, H_CONE), ring(D / 2, H_CONE + H_CYL)
 triangles = band(orifice, shoulder) + band(shoulder, rim)
-with open("hopper.stl", "w") as out:
+with open(a.out, "w") as out:
     out.write("solid hopper\n")
     for tri in triangles:
         out.write("  facet normal 0 0 0\n    outer loop\n")
@@ -38,4 +48,4 @@ with open("hopper.stl", "w") as out:
             out.write(f"      vertex {x:.6f} {y:.6f} {z:.6f}\n")
         out.write("    endloop\n  endfacet\n")
     out.write("endsolid hopper\n")
-print(f"hopper.stl: {len(triangles)} triangles")
+print(f"{a.out}: {len(triangles)} triangles")

@@ -60,11 +60,12 @@ def impact_figure(ctx, plt, name, curve, ref, title):
 
 def hertz_checks(label, s):
     checks = []
-    for q, unit in (("max_overlap", "peak overlap"), ("max_force", "peak force"), ("duration", "contact duration")):
-        checks.append(Check(f"{label}: {unit}", s[q], s["hertz_" + q], s["tolerance"], reference_name="(Hertz)"))
+    for q, unit, tol in (("max_overlap", "peak overlap", "tolerance_peaks"), ("max_force", "peak force", "tolerance_peaks"),
+                         ("duration", "contact duration", "tolerance_duration")):
+        checks.append(Check(f"{label}: {unit}", s[q], s["hertz_" + q], s[tol], reference_name="(Hertz)"))
     for q, unit in (("max_overlap", "peak overlap"), ("max_force", "peak force"), ("duration", "contact duration")):
         checks.append(Check(f"{label}: Hertz's {unit} against the published figure", s["hertz_" + q],
-                            s["published_" + q], s["tolerance"], reference_name="(Chung & Ooi)"))
+                            s["published_" + q], s["tolerance_published"], reference_name="(Chung & Ooi)"))
     return checks
 
 
