@@ -108,7 +108,7 @@ def page(ctx, plt):
         checks.append(Check(f"discharge rate at D = {1e3 * d:.0f} mm ({d / D_P:.0f} d), kg/s", w,
                             beverloo(d, c_fit, k_fit), 0.05, reference_name="(the fitted correlation)"))
     fig, ax = plt.subplots(1, 2, figsize=(10.5, 4))
-    dd = [x / 1000 for x in range(10, 35)]
+    dd = [x / 1000 for x in range(10, 39)]
     ax[0].plot([1e3 * x for x in xs], [r[1] for r in rows], "C0o", label="Winnow")
     ax[0].plot([1e3 * x for x in dd], [beverloo(x) for x in dd], "k-", alpha=0.4,
                label="Beverloo, C = 0.58, k = 1.5")
@@ -155,6 +155,15 @@ materials Nedderman lists). Checked: C within 0.50–0.70 (the literature's
 band widened by the fit's and the bulk density's uncertainty) and k within
 1.0–2.0; each rate within 5 % of the fitted correlation (the counting
 error of the ≈ 1,100 spheres in a window is 3 %).
+
+Two things make a C at the top of that band expected here. Beverloo's
+constants are for flat-bottomed bins, and a converging cone discharges
+somewhat faster than a flat bottom with the same orifice (the hopper-angle
+corrections Nedderman discusses, after Rose & Tanaka 1956). And the two
+largest orifices leave the bin only 1.9 and 1.7 times their diameter, less
+than the 2.5 or so usually asked for the bin's walls not to matter; they
+are kept so that five sizes fit a 60 mm bin, and they lie on the same
+line (right-hand plot).
 
 {TABLE}
 
