@@ -3,7 +3,7 @@ the rolling-resistance stopping distances (tests/test_impacts.cpp,
 tests/test_rolling.cpp; inputs and formulas in docs/verification-references.md)."""
 import math
 
-from report import Check, column, read_table, run_gtests
+from report import Check, column, read_table, run_gtests, save_figure
 
 NAME = "contact"
 TITLE = "Contact: Chung & Ooi tests 1-4, rolling"
@@ -50,12 +50,7 @@ def impact_figure(ctx, plt, name, curve, ref, title):
     ax[1].plot([1e6 * (r["time"] - t0) for r in curve], [1e-3 * r["force"] for r in curve], "C1--",
                label="Winnow")
     ax[1].set(xlabel="time, µs", ylabel="contact force, kN", title=title + ": force")
-    for a in ax:
-        a.legend()
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(ctx.figure(name))
-    plt.close(fig)
+    save_figure(ctx, plt, fig, ax, name, fontsize=None)
 
 
 def hertz_checks(label, s):
@@ -98,11 +93,7 @@ def page(ctx, plt):
     ax.plot(column(clip, "e_in"), column(clip, "tabulated"), "k+", ms=10, label="the clipped law by RK4")
     ax.plot(column(clip, "e_in"), column(clip, "e_out"), "C1s", mfc="none", label="Winnow, tail clipped (default)")
     ax.set(xlabel="input restitution", ylabel="rebound restitution", title="Chung & Ooi test 3")
-    ax.legend(fontsize=8)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(ctx.figure("contact_chung_ooi_3.png"))
-    plt.close(fig)
+    save_figure(ctx, plt, fig, ax, "contact_chung_ooi_3.png")
     # Test 4: oblique impacts.
     sliding, every = read_table(data, "chung_ooi_4_sliding"), read_table(data, "chung_ooi_4_all")
     for r in sliding:
@@ -137,12 +128,7 @@ def page(ctx, plt):
     ax[1].plot(KHARAZ_ANGLE, KHARAZ_SPIN, "k^", mfc="none", label="Kharaz et al. (2001)")
     ax[1].plot([r["angle_deg"] for r in pts], [abs(r["spin"]) for r in pts], "C1o", label="Winnow")
     ax[1].set(xlabel="incidence from the normal, °", ylabel="|rebound spin|, rad/s", title="test 4: spin")
-    for a in ax:
-        a.legend(fontsize=8)
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(ctx.figure("contact_chung_ooi_4.png"))
-    plt.close(fig)
+    save_figure(ctx, plt, fig, ax, "contact_chung_ooi_4.png")
     # Rolling.
     s = read_table(data, "sliding_to_rolling")[0]
     for q, what in (("time", "time to pure rolling, s"), ("speed", "speed at pure rolling, m/s"),

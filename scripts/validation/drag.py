@@ -3,7 +3,7 @@ each drag law against its own single-sphere correlation
 (tests/test_fluid_coupling.cpp; the laws in docs/coupling.md)."""
 import math
 
-from report import Check, read_table, run_gtests
+from report import Check, read_table, run_gtests, save_figure
 
 NAME = "drag"
 TITLE = "Drag: single-sphere settling, Re 0.1-1000"
@@ -64,12 +64,7 @@ def page(ctx, plt):
     ax[1].axhline(tol, color="0.6", ls="--", label=f"tolerance ±{tol:g}")
     ax[1].axhline(-tol, color="0.6", ls="--")
     ax[1].set_yscale("symlog", linthresh=1e-9)
-    for a in ax:
-        a.legend(fontsize=7)
-        a.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(ctx.figure("drag_settling.png"))
-    plt.close(fig)
+    save_figure(ctx, plt, fig, ax, "drag_settling.png", fontsize=7, which="both")
     return BODY, checks
 
 

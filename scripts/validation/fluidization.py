@@ -3,7 +3,7 @@
 fluidization velocity against Wen & Yu (tests/test_fluidization.cpp)."""
 import math
 
-from report import Check, column, read_table, run_gtests
+from report import Check, column, read_table, run_gtests, save_figure
 
 NAME = "fluidization"
 TITLE = "Fluidization: curve, plateau, minimum fluidization velocity"
@@ -53,11 +53,7 @@ def page(ctx, plt):
             label=f"Ergun at the packing's mean voidage {e:.3f}")
     ax.set(xlabel="superficial gas velocity, m/s", ylabel="bed pressure drop, Pa",
            title="fluidization curve (rising, each velocity from the packing)")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(ctx.figure("fluidization_curve.png"))
-    plt.close(fig)
+    save_figure(ctx, plt, fig, ax, "fluidization_curve.png", fontsize=7)
     body = BODY.replace("{EPS}", f"{e:.3f}").replace("{H}", f"{1e3 * h:.1f}")
     return body, checks
 

@@ -6,7 +6,7 @@ import math
 import os
 import subprocess
 
-from report import Check
+from report import Check, save_figure
 
 NAME = "granular"
 TITLE = "Granular flow: conical hopper discharge against Beverloo"
@@ -119,12 +119,7 @@ def page(ctx, plt):
     ax[1].plot([1e3 * x for x in dd], [icpt + slope * x for x in dd], "C1--", label="least-squares line")
     ax[1].set(xlabel="orifice diameter, mm", ylabel="(discharge rate, kg/s)^(2/5)",
               title="the fit: zero at D = k d")
-    for a in ax:
-        a.legend(fontsize=8)
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(ctx.figure("granular_beverloo.png"))
-    plt.close(fig)
+    save_figure(ctx, plt, fig, ax, "granular_beverloo.png")
     table = ["| orifice D | D / d | rate, kg/s | Beverloo (C 0.58, k 1.5) | spheres out | rows in the window |",
              "| --- | --- | --- | --- | --- | --- |"]
     mass = RHO_P * math.pi / 6 * D_P ** 3

@@ -4,7 +4,7 @@ accuracy in space (manufactured solution) and time (decaying shear wave)
 (tests/cfd/; docs/cfd.md "Verification")."""
 import math
 
-from report import Check, column, read_table, run_gtests
+from report import Check, column, read_table, run_gtests, save_figure
 
 NAME = "numerics"
 TITLE = "Numerics: Poiseuille, Ghia cavity, orders of accuracy"
@@ -44,12 +44,7 @@ def page(ctx, plt):
     ax[1].loglog(n, column(conv, "stretched_error"), "C1s-", label="stretched grid")
     ax[1].loglog(n, [conv[0]["uniform_error"] * (n[0] / x) ** 2 for x in n], "k--", alpha=0.5, label="second order")
     ax[1].set(xlabel="cells across the channel", ylabel="largest error / u_max", title="Poiseuille: convergence")
-    for a in ax:
-        a.legend(fontsize=8)
-        a.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(ctx.figure("numerics_poiseuille.png"))
-    plt.close(fig)
+    save_figure(ctx, plt, fig, ax, "numerics_poiseuille.png", which="both")
     # Cavity.
     cav = read_table(data, "cavity_48")[0]
     checks.append(Check("cavity Re 100, 48²: steady state reached (1 = yes)", cav["steady"], 1.0, 0.0, relative=False))
@@ -74,12 +69,7 @@ def page(ctx, plt):
     ax[1].plot(column(v, "x"), column(v, "v"), "C1-", label="Winnow, 48²")
     ax[1].plot(column(gv, "x"), column(gv, "v"), "ks", mfc="none", label="Ghia et al. (1982), 129²")
     ax[1].set(xlabel="x / L", ylabel="v / U at y = 0.5", title="cavity Re 100: horizontal centreline")
-    for a in ax:
-        a.legend(fontsize=8)
-        a.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(ctx.figure("numerics_cavity.png"))
-    plt.close(fig)
+    save_figure(ctx, plt, fig, ax, "numerics_cavity.png")
     # Orders of accuracy.
     mms = read_table(data, "manufactured_stress")
     checks.append(Check("manufactured solution (variable void fraction, full stress): order 16² → 32²",
@@ -101,12 +91,7 @@ def page(ctx, plt):
     ax[1].loglog(dt, [wave[0]["euler_error"] * (x / dt[0]) for x in dt], "k:", alpha=0.5, label="first order")
     ax[1].loglog(dt, [wave[0]["bdf2_error"] * (x / dt[0]) ** 2 for x in dt], "k--", alpha=0.5, label="second order")
     ax[1].set(xlabel="time step / period", ylabel="error at the end", title="decaying shear wave: order in time")
-    for a in ax:
-        a.legend(fontsize=8)
-        a.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    fig.savefig(ctx.figure("numerics_orders.png"))
-    plt.close(fig)
+    save_figure(ctx, plt, fig, ax, "numerics_orders.png", which="both")
     return BODY, checks
 
 

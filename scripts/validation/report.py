@@ -55,6 +55,17 @@ def check_table(checks):
     return "\n".join(lines + [c.row() for c in checks])
 
 
+def save_figure(ctx, plt, fig, axes, name, fontsize=8, which="major"):
+    """Legends and grids on every panel (one Axes or several), then the PNG
+    into the report's figures and the figure closed."""
+    for a in (axes if hasattr(axes, "__len__") else [axes]):
+        a.legend(fontsize=fontsize)
+        a.grid(alpha=0.3, which=which)
+    fig.tight_layout()
+    fig.savefig(ctx.figure(name))
+    plt.close(fig)
+
+
 def read_table(folder, name):
     """A table a test wrote: a list of dicts of floats."""
     path = os.path.join(folder, name + ".csv")
