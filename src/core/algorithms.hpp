@@ -11,6 +11,8 @@
 #error "kernel header included from a file not compiled by nvcc: list it in winnow_kernel_sources()"
 #endif
 #include <cstddef>
+#include <cstdint>
+#include <vector>
 #include <thrust/binary_search.h>
 #include <thrust/reduce.h>
 #include <thrust/scan.h>
@@ -65,12 +67,42 @@ T exclusive_scan(const T* in, T* out, std::size_t n) {
 }
 
 // Reduce op(f(i)) over i in [0, n) starting from init.
+// On the GPU, CUB's reduce. On the CPU a fixed partition into chunks of
+// kReduceChunk indices, each reduced in index order, the chunks combined in
+// order on the calling thread: the partition depends on n alone, so a sum is
+// the same bits on any thread count and any machine, and a range of one
+// chunk or less -- a small system's every reduction -- runs on the calling
+// thread without waking the team. (Thrust's OpenMP reduce, used before, asked
+// omp_get_num_procs() at every call and started a full team for any n: on a
+// loaded machine each such hand-off waits for a thread that lost its core,
+// docs/performance.md 2026-12-24.)
+constexpr std::size_t kReduceChunk = 4096;
+
 template <class T, class F, class Op>
 T transform_reduce_index(std::size_t n, F f, T init, Op op) {
   DeviceAccessAll open;
   count_implicit_to_host(sizeof(T));
+#if defined(__CUDACC__)
   return thrust::transform_reduce(WINNOW_THRUST_POLICY, thrust::counting_iterator<std::size_t>(0),
                                   thrust::counting_iterator<std::size_t>(n), f, init, op);
+#else
+  const auto reduce_range = [&](std::size_t first, std::size_t last, T acc) {
+    for (std::size_t i = first; i < last; ++i) acc = op(acc, f(i));
+    return acc;
+  };
+  if (n <= kReduceChunk) return reduce_range(0, n, init);
+  const std::int64_t chunks = std::int64_t((n + kReduceChunk - 1) / kReduceChunk);
+  std::vector<T> partial(std::size_t(chunks), init);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (std::int64_t c = 0; c < chunks; ++c) {
+    const std::size_t first = std::size_t(c) * kReduceChunk;
+    const std::size_t last = first + kReduceChunk < n ? first + kReduceChunk : n;
+    partial[std::size_t(c)] = reduce_range(first + 1, last, f(first));
+  }
+  T acc = init;
+  for (const T& part : partial) acc = op(acc, part);
+  return acc;
+#endif
 }
 
 // out[v] = the first index k in the sorted keys[0..n) with keys[k] >= v, for

@@ -6,10 +6,9 @@
 // process's CPU affinity, so every sum -- hence every Krylov iterate of the
 // CFD -- is the same bits on any number of threads and any machine.
 //
-// (Thrust's OpenMP reduce, core/algorithms.hpp transform_reduce_index,
-// splits the range into omp_get_num_procs() intervals: its sums do not change
-// with OMP_NUM_THREADS but do with the machine, and CUB on the GPU adds in
-// yet another order. Use these where the bits must not move.)
+// (core/algorithms.hpp transform_reduce_index is also the same bits on any
+// CPU, but CUB on the GPU adds in another order. Use these where the bits
+// must be the GPU's too.)
 #include <cstddef>
 #include <vector>
 

@@ -38,6 +38,8 @@ namespace winnow {
 
 // Light loops of fewer cells than this run serially on the CPU (above).
 constexpr std::size_t kLightParallelMin = 8192;
+// The indices a CPU thread takes at a time in parallel_for.
+constexpr std::size_t kParallelChunk = 1024;
 
 #if defined(__CUDACC__)
 template <class F>
@@ -79,10 +81,12 @@ void parallel_for_items(std::size_t n, std::size_t /*cells_per_item*/, F f, cons
 template <class F>
 void parallel_for(std::size_t n, F f) {
   const std::int64_t count = static_cast<std::int64_t>(n);
-#pragma omp parallel
+  // One chunk or less would go to one thread anyway: run it on this one
+  // without waking the team (the same indices, the same results).
+#pragma omp parallel if (n > kParallelChunk)
   {
     DeviceAccess open;  // this thread of the team
-#pragma omp for schedule(dynamic, 1024)
+#pragma omp for schedule(dynamic, kParallelChunk)
     for (std::int64_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
   }
 }
