@@ -101,6 +101,32 @@ TEST(MeshWalls, NormalImpactAnywhereOnTheMeshMatchesThePlane) {
   }
 }
 
+// A sphere finds its mesh cell by a dense index where the grid fits the
+// budget (4 Mi cells) and by a binary search of the listed cells otherwise:
+// both must give the plane's impact on a face. The two meshes are flat
+// triangles in z = 0, whose closest point to the centre is its projection
+// up to round-off, so the force histories agree with the plane's to 1e-9 of
+// the peak (a wrong cell would miss the contact, or find it late, by far more).
+TEST(MeshWalls, DenseAndSearchedCellIndexGiveThePlanesImpact) {
+  const Scene plane_scene = drop_scene(false, 3e-4, 6e-4);
+  const long steps = long(5e-5 / plane_scene.settings.time_step);
+  const Track ref = run_track(plane_scene, steps);
+  double peak = 0.0;
+  for (double f : ref.fz) peak = std::fmax(peak, f);
+  const double r = 2.5e-3;
+  const MeshWalls small({square_mesh(0.02, 20, 0.0, 0)}, r), huge({square_mesh(8.0, 8, 0.0, 0)}, r);
+  ASSERT_TRUE(small.indexed_densely(0));
+  ASSERT_FALSE(huge.indexed_densely(0)) << "3,200 x 3,200 x 2 cells: beyond the dense budget";
+  for (double half : {0.02, 8.0}) {
+    Scene s = drop_scene(true, 3e-4, 6e-4);
+    s.settings.meshes = {square_mesh(half, half > 1.0 ? 8 : 20, 0.0, 0)};
+    const Track t = run_track(s, steps);
+    double worst = 0.0;
+    for (std::size_t k = 0; k < ref.fz.size(); ++k) worst = std::fmax(worst, std::fabs(t.fz[k] - ref.fz[k]));
+    EXPECT_LT(worst, 1e-9 * peak) << "mesh of half-width " << half << " m";
+  }
+}
+
 namespace {
 
 // A sphere (R 5 mm) resting at its static overlap on z = 0 under gravity,

@@ -54,22 +54,39 @@ WINNOW_HD_INLINE void insert_candidate(MeshCandidate* list, int& count, const Me
   list[k] = c;
 }
 
-// Triangles of mesh m within r of body-frame point xb, in candidate order.
-WINNOW_HD_INLINE int gather_mesh_candidates(const MeshWallsView& mv, const MeshInfo& mesh, Vec3 xb, double r,
-                                            MeshCandidate* list) {
+// The cell of mesh m's grid holding body-frame point xb, or -1 where the
+// grid lists no triangle there.
+WINNOW_HD_INLINE int mesh_cell_holding(const MeshWallsView& mv, const MeshInfo& mesh, Vec3 xb) {
   const Vec3 rel = xb - mesh.origin;
   const double c[3] = {floor(rel.x / mesh.cell), floor(rel.y / mesh.cell), floor(rel.z / mesh.cell)};
   for (int d = 0; d < 3; ++d)
-    if (c[d] < 0.0 || c[d] >= double(mesh.dims[d])) return 0;
+    if (c[d] < 0.0 || c[d] >= double(mesh.dims[d])) return -1;
+  if (mesh.dense_first >= 0)
+    return mv.dense_cell[mesh.dense_first + (std::int64_t(c[2]) * mesh.dims[1] + std::int64_t(c[1])) * mesh.dims[0] +
+                         std::int64_t(c[0])];
   const std::uint64_t key = mesh_cell_key(int(c[0]), int(c[1]), int(c[2]));
   int lo = mesh.first_cell, hi = mesh.first_cell + mesh.cell_count;  // binary search for the cell
   while (lo < hi) {
     const int mid = (lo + hi) / 2;
     if (mv.cell_key[mid] < key) lo = mid + 1; else hi = mid;
   }
-  if (lo == mesh.first_cell + mesh.cell_count || mv.cell_key[lo] != key) return 0;
+  return lo == mesh.first_cell + mesh.cell_count || mv.cell_key[lo] != key ? -1 : lo;
+}
+
+// True if some mesh's grid lists a triangle in the cell holding world point x.
+WINNOW_HD_INLINE bool any_triangle_listed_at(const MeshWallsView& mv, Vec3 x) {
+  for (int m = 0; m < mv.mesh_count; ++m)
+    if (mesh_cell_holding(mv, mv.meshes[m], mv.meshes[m].pose.to_body(x)) >= 0) return true;
+  return false;
+}
+
+// Triangles of mesh m within r of body-frame point xb, in candidate order.
+WINNOW_HD_INLINE int gather_mesh_candidates(const MeshWallsView& mv, const MeshInfo& mesh, Vec3 xb, double r,
+                                            MeshCandidate* list) {
+  const int cell = mesh_cell_holding(mv, mesh, xb);
+  if (cell < 0) return 0;
   int count = 0;
-  for (int q = mv.cell_start[lo]; q < mv.cell_start[lo + 1]; ++q) {
+  for (int q = mv.cell_start[cell]; q < mv.cell_start[cell + 1]; ++q) {
     const int t = mv.cell_triangles[q];
     const Vec3* v = mv.vertices + 3 * std::size_t(t);
     const ClosestPoint cp = closest_point_on_triangle(xb, v[0], v[1], v[2]);
@@ -109,14 +126,19 @@ struct MeshParticle {
 };
 
 // Adds the forces and torques of all mesh contacts of one particle to f and
-// t, and replaces its contact slots by this step's.
+// t, and replaces its contact slots by this step's. The slots in use are
+// always the first ones (a step fills them from the first), so a sphere
+// whose first slot is free had no contact last step; if no mesh lists a
+// triangle in its cell either (most spheres, away from the walls), it has
+// none now and its slots stay as they are: free. That skips reading and
+// rewriting the slots (4 x 80 B) for those spheres, with the same results.
 WINNOW_HD_INLINE void add_mesh_contacts(const MeshWallsView& mv, MeshContactSlot* slots, const MeshParticle& p,
                                         const ContactSettings& settings, double dt, Vec3& f, Vec3& t) {
+  if (slots[0].mesh < 0 && !any_triangle_listed_at(mv, p.pos)) return;
   MeshContactSlot old[kMeshContactSlots];
-  for (int s = 0; s < kMeshContactSlots; ++s) {
-    old[s] = slots[s];
-    slots[s] = MeshContactSlot{};
-  }
+  int old_used = 0;
+  for (; old_used < kMeshContactSlots && slots[old_used].mesh >= 0; ++old_used) old[old_used] = slots[old_used];
+  for (int s = old_used; s < kMeshContactSlots; ++s) old[s] = MeshContactSlot{};
   unsigned taken = 0;
   int used = 0;
   const double tol = 1e-6 * p.radius;
@@ -144,6 +166,7 @@ WINNOW_HD_INLINE void add_mesh_contacts(const MeshWallsView& mv, MeshContactSlot
       slots[used++] = MeshContactSlot{m, cand[c].triangle, n, h};
     }
   }
+  for (int s = used; s < old_used; ++s) slots[s] = MeshContactSlot{};
 }
 
 }  // namespace winnow

@@ -13,6 +13,29 @@ namespace winnow {
 namespace {
 
 constexpr int kMaxCellsPerAxis = 1 << 21;  // mesh_cell_key packs 21 bits per axis
+// Grids of up to this many cells in all (4 B each) are indexed densely: the
+// per-step lookup of a sphere's cell is then one load instead of a binary
+// search of the listed cells, which was a third of the particle pass in a
+// hopper (docs/performance.md 2026-12-24).
+constexpr std::int64_t kDenseMeshCells = std::int64_t(1) << 22;
+
+// Each cell of the meshes that fit kDenseMeshCells gets its index in the
+// sorted key list (or -1); the others keep dense_first = -1.
+std::vector<int> dense_cell_index(std::vector<MeshInfo>& info, const std::vector<std::uint64_t>& keys) {
+  std::vector<int> dense;
+  for (MeshInfo& m : info) {
+    const std::int64_t cells = std::int64_t(m.dims[0]) * m.dims[1] * m.dims[2];
+    if (std::int64_t(dense.size()) + cells > kDenseMeshCells) continue;
+    m.dense_first = std::int64_t(dense.size());
+    dense.resize(dense.size() + std::size_t(cells), -1);
+    for (int c = m.first_cell; c < m.first_cell + m.cell_count; ++c) {
+      const std::uint64_t k = keys[std::size_t(c)], mask = (std::uint64_t(1) << 21) - 1;
+      const std::int64_t i = std::int64_t(k & mask), j = std::int64_t(k >> 21 & mask), z = std::int64_t(k >> 42);
+      dense[std::size_t(m.dense_first + (z * m.dims[1] + j) * m.dims[0] + i)] = c;
+    }
+  }
+  return dense;
+}
 
 double triangle_area(Vec3 a, Vec3 b, Vec3 c) { return 0.5 * norm(cross(b - a, c - a)); }
 
@@ -54,6 +77,7 @@ MeshWalls::MeshWalls(const std::vector<TriangleMesh>& meshes, double reach) : re
     moving_ = moving_ || mesh.motion.moves();
   }
   starts_host_.push_back(int(tris_host_.size()));
+  dense_cell_.assign(dense_cell_index(info_, keys_host_));
   info_device_.assign(info_);
   vertices_.assign(vertices_host_);
   cell_key_.assign(keys_host_);
@@ -120,8 +144,8 @@ void MeshWalls::place(double t) {
 }
 
 MeshWallsView MeshWalls::view() const {
-  return {info_device_.data(), int(info_.size()), vertices_.data(), cell_key_.data(),
-          cell_start_.data(),  cell_triangles_.data(), reach_};
+  return {info_device_.data(), int(info_.size()), vertices_.data(),   cell_key_.data(),
+          cell_start_.data(),  cell_triangles_.data(), dense_cell_.data(), reach_};
 }
 
 long MeshWalls::cell_at(int mesh, Vec3 x) const {

@@ -32,6 +32,9 @@ struct MeshInfo {
   Vec3 origin;                         // grid corner, body frame
   double cell = 0.0;                   // cell side
   int dims[3] = {0, 0, 0};
+  // Where its grid starts in MeshWallsView::dense_cell, or -1 if the grid is
+  // too large to index densely (then a binary search of cell_key).
+  std::int64_t dense_first = -1;
   Pose pose;  // body -> world now
   Vec3 velocity, omega;
 };
@@ -43,6 +46,7 @@ struct MeshWallsView {
   const std::uint64_t* cell_key = nullptr; // sorted within each mesh
   const int* cell_start = nullptr;         // triangles of cell c: cell_triangles[cell_start[c] .. cell_start[c+1])
   const int* cell_triangles = nullptr;
+  const int* dense_cell = nullptr;         // dense grids: each cell's index in cell_key, or -1 (no triangle)
   double reach = 0.0;                      // largest particle radius the bins allow
 };
 
@@ -69,6 +73,8 @@ class MeshWalls {
   // Host-side queries (tests, diagnostics, output).
   std::size_t triangle_count(int mesh) const { return std::size_t(tri_count_[std::size_t(mesh)]); }
   std::size_t dropped_triangles() const { return dropped_; }
+  // True if mesh m's cells are found by a dense index, not a binary search.
+  bool indexed_densely(int mesh) const { return info_[std::size_t(mesh)].dense_first >= 0; }
   // How many triangles a sphere centred at world point x would test in mesh m.
   std::size_t candidates_at(int mesh, Vec3 x) const;
   // True if a sphere at world point x with radius r <= reach() touches any mesh.
@@ -96,7 +102,7 @@ class MeshWalls {
   DeviceArray<MeshInfo> info_device_;
   DeviceArray<Vec3> vertices_;
   DeviceArray<std::uint64_t> cell_key_;
-  DeviceArray<int> cell_start_, cell_triangles_;
+  DeviceArray<int> cell_start_, cell_triangles_, dense_cell_;
 };
 
 }  // namespace winnow
