@@ -400,7 +400,8 @@ TEST(NeighborSearch, ChangeOfLevelsKeepsSpringOrientation) {
   };
   const auto before = history_by_ids(sys);
   const auto owner_before = owners(sys);
-  sys.remove_particles({large_id});
+  sys.remove_particles({large_id});  // a compaction: the levels stay until the next build
+  sys.rebuild_neighbor_list();
   EXPECT_EQ(sys.neighbors().level_count(), 1);
   const auto after = history_by_ids(sys);
   const auto owner_after = owners(sys);
@@ -416,6 +417,70 @@ TEST(NeighborSearch, ChangeOfLevelsKeepsSpringOrientation) {
   std::printf("  %zu springs compared, %zu of them changed row owner\n", compared, flipped);
   EXPECT_GT(compared, 150u);
   EXPECT_GT(flipped, 20u);
+}
+
+// Removing spheres (an outlet, remove_particles) compacts the list instead of
+// rebuilding it: no build is counted, the pairs among the kept spheres are
+// the list's before (by ids), every spring is exactly what it was, and the
+// forces equal those after a full rebuild of the same state to round-off
+// (the same pairs summed in another order: 1e-12 of the largest force is
+// four orders above double round-off over ~10 contacts, and far below any
+// missing or doubled contact).
+TEST(NeighborSearch, RemovalCompactsTheListWithItsSpringsAndForces) {
+  DemSystem sys = bidisperse_pile(0.05e-3).make();
+  sys.run(2000);
+  const HostParticles p0 = sys.particles().download();
+  std::vector<std::int64_t> doomed;
+  for (std::size_t i = 0; i < p0.size(); i += 7) doomed.push_back(p0.id[i]);  // both sizes, all over the pile
+  const std::set<std::int64_t> gone(doomed.begin(), doomed.end());
+  auto pairs_by_ids = [](DemSystem& d) {
+    const HostParticles p = d.particles().download();
+    const std::vector<int> rows = d.neighbors().row_start.to_host(), part = d.neighbors().partner.to_host();
+    std::set<std::pair<std::int64_t, std::int64_t>> out;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      for (int k = rows[i]; k < rows[i + 1]; ++k) {
+        const std::int64_t a = p.id[i], b = p.id[std::size_t(part[std::size_t(k)])];
+        out.insert({std::min(a, b), std::max(a, b)});
+      }
+    return out;
+  };
+  std::set<std::pair<std::int64_t, std::int64_t>> expected_pairs;
+  for (const auto& ids : pairs_by_ids(sys))
+    if (!gone.count(ids.first) && !gone.count(ids.second)) expected_pairs.insert(ids);
+  auto expected_springs = history_by_ids(sys);
+  for (auto it = expected_springs.begin(); it != expected_springs.end();)
+    it = gone.count(it->first.first) || gone.count(it->first.second) ? expected_springs.erase(it) : std::next(it);
+  const long builds = sys.neighbors().rebuild_count(), compactions = sys.neighbors().compaction_count();
+  DemSystem rebuilt = bidisperse_pile(0.05e-3).make();
+  rebuilt.restore(sys.save());
+
+  sys.remove_particles(doomed);
+  EXPECT_EQ(sys.neighbors().rebuild_count(), builds);
+  EXPECT_EQ(sys.neighbors().compaction_count(), compactions + 1);
+  EXPECT_EQ(sys.particles().size(), p0.size() - doomed.size());
+  EXPECT_TRUE(pairs_by_ids(sys) == expected_pairs);
+  const auto springs = history_by_ids(sys);
+  ASSERT_EQ(springs.size(), expected_springs.size());
+  ASSERT_GT(springs.size(), 100u);
+  for (const auto& [ids, h] : expected_springs)
+    EXPECT_EQ(std::memcmp(&h, &springs.at(ids), sizeof(ContactHistory)), 0) << ids.first << "-" << ids.second;
+
+  rebuilt.remove_particles(doomed);
+  rebuilt.rebuild_neighbor_list();
+  sys.recompute_forces();
+  rebuilt.recompute_forces();
+  const HostParticles a = sys.particles_by_id(), b = rebuilt.particles_by_id();
+  ASSERT_EQ(a.size(), b.size());
+  double largest = 0.0, worst = 0.0, worst_torque = 0.0, largest_torque = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    largest = std::fmax(largest, norm(b.force[i]));
+    largest_torque = std::fmax(largest_torque, norm(b.torque[i]));
+    worst = std::fmax(worst, norm(a.force[i] - b.force[i]));
+    worst_torque = std::fmax(worst_torque, norm(a.torque[i] - b.torque[i]));
+  }
+  ASSERT_GT(largest, 0.0);
+  EXPECT_LT(worst, 1e-12 * largest);
+  EXPECT_LT(worst_torque, 1e-12 * largest_torque);
 }
 
 // A checkpoint of a multi-level run continues bit for bit.

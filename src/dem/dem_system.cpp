@@ -181,7 +181,7 @@ bool DemSystem::insert_due_particles() {
 }
 
 void DemSystem::remove_flagged(std::size_t count) {
-  list_.rebuild(particles_, wall_contacts_, flags_.data(), count);
+  list_.drop_particles(particles_, wall_contacts_, flags_.data(), count);
 }
 
 void DemSystem::remove_particles(const std::vector<std::int64_t>& ids) {

@@ -643,6 +643,91 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+void NeighborList::drop_particles(Particles& p, WallContacts& walls, const std::uint8_t* remove,
+                                  std::size_t removed) {
+  const std::size_t n = p.size();
+  if (!built_ || pos_at_build.size() != n || row_start.size() != n + 1) return rebuild(p, walls, remove, removed);
+  if (removed == 0) return;
+  if (removed > n) throw std::invalid_argument("asked to remove more particles than there are");
+  const std::size_t n_keep = n - removed;
+  // kept_before[i]: kept particles before i. The kept ones keep their order
+  // (new index kept_before[i]); the removed ones go behind, to be truncated.
+  DeviceArray<int> keep(n), kept_before(n), order(n);
+  int* kp = keep.data();
+  parallel_for(n, [=] WINNOW_HD(std::size_t i) { kp[i] = remove[i] ? 0 : 1; });
+  exclusive_scan(keep.data(), kept_before.data(), n);
+  const int* before = kept_before.data();
+  int* o = order.data();
+  parallel_for(n, [=] WINNOW_HD(std::size_t i) {
+    o[remove[i] ? n_keep + (i - std::size_t(before[i])) : std::size_t(before[i])] = int(i);
+  });
+  compact_rows(order, kept_before, remove, n_keep);
+  DeviceArray<Vec3> scratch;
+  permute_in_place(pos_at_build, order.data(), scratch);
+  pos_at_build.resize(n_keep);
+  p.permute(order);
+  p.truncate(n_keep);
+  walls.permute(order, n_keep, p, skin_);
+  build_reverse(n_keep);
+  const std::size_t m = partner.size();
+  force_on_j.resize(m);
+  torque_on_j.resize(m);
+  force_on_j.fill_zero();
+  torque_on_j.fill_zero();
+  ++compactions_;
+  device_synchronize("neighbour-list compaction");
+}
+
+// The rows of the kept particles, in their new order, without the pairs
+// whose partner goes; partners renumbered, springs and touching flags along.
+void NeighborList::compact_rows(const DeviceArray<int>& order, const DeviceArray<int>& kept_before,
+                                const std::uint8_t* remove, std::size_t n_keep) {
+  const int* o = order.data();
+  const int* before = kept_before.data();
+  const int* old_rows = row_start.data();
+  const int* old_part = partner.data();
+  DeviceArray<int> counts(n_keep + 1), rows(n_keep + 1);
+  int* cnt = counts.data();
+  parallel_for(n_keep, [=] WINNOW_HD(std::size_t a) {
+    const int i = o[a];
+    int c = 0;
+    for (int k = old_rows[i]; k < old_rows[i + 1]; ++k) c += remove[old_part[k]] ? 0 : 1;
+    cnt[a] = c;
+  });
+  const int total = exclusive_scan(counts.data(), rows.data(), n_keep);
+  copy_host_to_device(rows.data() + n_keep, &total, sizeof(int));
+  const std::size_t m = std::size_t(total);
+  DeviceArray<int> new_partner(m);
+  DeviceArray<Vec3> new_shear(m), new_rolling(rolling_spring.empty() ? 0 : m);
+  DeviceArray<std::uint8_t> new_touching(m);
+  int* np = new_partner.data();
+  Vec3* ns = new_shear.data();
+  Vec3* nr = rolling_spring.empty() ? nullptr : new_rolling.data();
+  std::uint8_t* nt = new_touching.data();
+  const Vec3* os = shear.data();
+  const Vec3* orl = rolling_spring.empty() ? nullptr : rolling_spring.data();
+  const std::uint8_t* ot = touching.data();
+  const int* nrow = rows.data();
+  parallel_for(n_keep, [=] WINNOW_HD(std::size_t a) {
+    const int i = o[a];
+    int q = nrow[a];
+    for (int k = old_rows[i]; k < old_rows[i + 1]; ++k) {
+      const int j = old_part[k];
+      if (remove[j]) continue;
+      np[q] = before[j];
+      ns[q] = os[k];
+      if (nr) nr[q] = orl[k];
+      nt[q] = ot[k];
+      ++q;
+    }
+  });
+  row_start.swap(rows);
+  partner.swap(new_partner);
+  shear.swap(new_shear);
+  rolling_spring.swap(new_rolling);
+  touching.swap(new_touching);
+}
+
 void NeighborList::release_build_scratch() {
   keys_.release();
   order_.release();

@@ -86,6 +86,15 @@ class NeighborList {
   // them) are dropped on the way.
   void rebuild(Particles& p, WallContacts& walls, const std::uint8_t* remove = nullptr, std::size_t removed = 0);
 
+  // Drops the particles flagged in `remove` (as rebuild() does) without a
+  // new search: the others keep their order, their positions at the last
+  // build and the list's pairs among them, with their springs. The list
+  // stays exact (every pair within r_i + r_j + skin at the build is still
+  // listed, and the rebuild test still measures from the build), so a step
+  // with an outlet taking a sphere costs a compaction, not a build. Before
+  // the first build it builds.
+  void drop_particles(Particles& p, WallContacts& walls, const std::uint8_t* remove, std::size_t removed);
+
   // Copies the list as built (for checkpoints) and puts such a copy back;
   // the fields are dem/neighbor_list_fields.hpp's table.
   NeighborListState save() const;
@@ -96,6 +105,7 @@ class NeighborList {
   double skin() const { return skin_; }
   std::size_t pair_count() const { return partner.size(); }
   long rebuild_count() const { return rebuilds_; }
+  long compaction_count() const { return compactions_; }
   // Cell side of the coarsest level (largest diameter + skin).
   double bin_size() const { return levels_.count ? levels_.cell[levels_.count - 1] : 0.0; }
   // The levels of the last build (count 0 before the first).
@@ -145,6 +155,8 @@ class NeighborList {
                      const DeviceArray<Vec3>& old_shear, const DeviceArray<Vec3>& old_rolling,
                      const DeviceArray<std::uint8_t>& old_touching, const Particles& p);
   void build_reverse(std::size_t n);
+  void compact_rows(const DeviceArray<int>& order, const DeviceArray<int>& kept_before,
+                    const std::uint8_t* remove, std::size_t n_keep);
 
  private:
   double skin_;
@@ -152,7 +164,7 @@ class NeighborList {
   int max_levels_;
   bool rolling_springs_;
   bool built_ = false;
-  long rebuilds_ = 0;
+  long rebuilds_ = 0, compactions_ = 0;
   double build_seconds_ = 0.0;
   NeighborLevels levels_;
   mutable DeviceFlag moved_;  // some particle moved past half the skin since the build
