@@ -136,7 +136,7 @@ def page(ctx, plt):
               reference_name="(≈ 1.5, Beverloo et al. 1961)"),
     ]
     for (b, w, total, m) in rows:
-        checks.append(Check(f"discharge rate at b = {1e3 * b:.0f} mm ({b / D_P:.0f} d), kg/s", w,
+        checks.append(Check(f"discharge rate at b = {1e3 * b:.0f} mm ({b / D_P:.1f} d), kg/s", w,
                             beverloo_slot(b, c_fit, k_fit), 0.05, reference_name="(the fitted correlation)"))
     fig, ax = plt.subplots(1, 2, figsize=(10.5, 4))
     bb = [x / 1000 for x in range(5, 31)]
@@ -155,18 +155,18 @@ def page(ctx, plt):
              "| --- | --- | --- | --- | --- | --- |"]
     mass = RHO_P * math.pi / 6 * D_P ** 3
     for b, w, total, m in rows:
-        table.append(f"| {1e3 * b:.0f} mm | {b / D_P:.0f} | {w:.4f} | {beverloo_slot(b):.4f} | {total / mass:.0f} | {m} |")
+        table.append(f"| {1e3 * b:.0f} mm | {b / D_P:.1f} | {w:.4f} | {beverloo_slot(b):.4f} | {total / mass:.0f} | {m} |")
     return BODY.replace("{TABLE}", "\n".join(table)), checks
 
 
 BODY = """
 A flat-bottomed bin 100 mm wide, periodic across a depth L = 24 mm (6
 diameters: an endless slot, so the rate is per 24 mm of slot), with a slot
-of width b = 12 to 28 mm (3 to 7 diameters) along the middle of its floor;
+of width b = 14 to 30 mm (3.5 to 7.5 diameters) along the middle of its floor;
 the spheres, the steel walls and the outlet plane 50 mm below are those of
 `cases/hopper_discharge` (4 mm, ρ = 2500 kg/m³, E = 10⁷ Pa, e = 0.5, μ =
 0.5, constant-torque rolling friction 0.05), with its 59° wedge replaced
-by the flat floor. About 3,300 spheres are dropped in at once (a random
+by the flat floor. About 3,750 spheres are dropped in at once (a random
 fill of 30 % solids from 10 to 200 mm above the floor) and each width runs
 for 2.5 s by `winnow dem`. The rate is the slope of the outlet's cumulative
 mass while 15 % to 50 % of the spheres have left: after the start-up, and
@@ -183,8 +183,9 @@ scatter by about ± 20 % between sources and materials. W^{2/3} is linear in
 b, so a least-squares line through the five rates gives both constants.
 Checked: C within 25 % of 1.03 (the scatter of the sources and the bulk
 density's uncertainty), k within 0.8–2.2, and each rate within 5 % of the
-fitted correlation (the counting error of the ≈ 1,000 spheres in a window
-is 3 %).
+fitted correlation (the counting error of the ≈ 1,300 spheres in a window
+is 3 %). The smallest slot has let out about half of the spheres by
+2.5 s, so its window ends there.
 
 {TABLE}
 
