@@ -661,14 +661,15 @@ void NeighborList::drop_particles(Particles& p, WallContacts& walls, const std::
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {
     o[remove[i] ? n_keep + (i - std::size_t(before[i])) : std::size_t(before[i])] = int(i);
   });
-  compact_rows(order, kept_before, remove, n_keep);
+  DeviceArray<int> source_pair;
+  compact_rows(order, kept_before, remove, n_keep, source_pair);
+  compact_reverse(order, source_pair, n_keep);
   DeviceArray<Vec3> scratch;
   permute_in_place(pos_at_build, order.data(), scratch);
   pos_at_build.resize(n_keep);
   p.permute(order);
   p.truncate(n_keep);
   walls.permute(order, n_keep, p, skin_);
-  build_reverse(n_keep);
   const std::size_t m = partner.size();
   force_on_j.resize(m);
   torque_on_j.resize(m);
@@ -679,9 +680,10 @@ void NeighborList::drop_particles(Particles& p, WallContacts& walls, const std::
 }
 
 // The rows of the kept particles, in their new order, without the pairs
-// whose partner goes; partners renumbered, springs and touching flags along.
+// whose partner goes; partners renumbered, springs and touching flags along;
+// source[q] = the old index of new pair q.
 void NeighborList::compact_rows(const DeviceArray<int>& order, const DeviceArray<int>& kept_before,
-                                const std::uint8_t* remove, std::size_t n_keep) {
+                                const std::uint8_t* remove, std::size_t n_keep, DeviceArray<int>& source) {
   const int* o = order.data();
   const int* before = kept_before.data();
   const int* old_rows = row_start.data();
@@ -704,6 +706,8 @@ void NeighborList::compact_rows(const DeviceArray<int>& order, const DeviceArray
   Vec3* ns = new_shear.data();
   Vec3* nr = rolling_spring.empty() ? nullptr : new_rolling.data();
   std::uint8_t* nt = new_touching.data();
+  source.resize(m);
+  int* src = source.data();
   const Vec3* os = shear.data();
   const Vec3* orl = rolling_spring.empty() ? nullptr : rolling_spring.data();
   const std::uint8_t* ot = touching.data();
@@ -715,6 +719,7 @@ void NeighborList::compact_rows(const DeviceArray<int>& order, const DeviceArray
       const int j = old_part[k];
       if (remove[j]) continue;
       np[q] = before[j];
+      src[q] = k;
       ns[q] = os[k];
       if (nr) nr[q] = orl[k];
       nt[q] = ot[k];
@@ -726,6 +731,35 @@ void NeighborList::compact_rows(const DeviceArray<int>& order, const DeviceArray
   shear.swap(new_shear);
   rolling_spring.swap(new_rolling);
   touching.swap(new_touching);
+}
+
+// The reverse order (pairs grouped by partner, in pair order) of the
+// compacted list without a sort: partners and pairs were renumbered in
+// their old order, so the new reverse order is the old one with the
+// dropped pairs left out. A kept slot's new number is the count of kept
+// slots before it; a kept particle's reverse rows start at the count of
+// kept slots before its old start.
+void NeighborList::compact_reverse(const DeviceArray<int>& order, const DeviceArray<int>& source, std::size_t n_keep) {
+  const std::size_t m_old = reverse_slot.size(), m = source.size();
+  DeviceArray<int> kept_slot(m_old + 1), slots_before(m_old + 1);
+  kept_slot.fill_zero();
+  int* ks = kept_slot.data();
+  const int* src = source.data();
+  const int* old_slot = reverse_slot.data();
+  parallel_for(m, [=] WINNOW_HD(std::size_t q) { ks[old_slot[src[q]]] = 1; });
+  exclusive_scan(kept_slot.data(), slots_before.data(), m_old + 1);  // entry m_old: all kept slots
+  const int* before = slots_before.data();
+  DeviceArray<int> new_slot(m), new_start(n_keep + 1);
+  int* ns = new_slot.data();
+  parallel_for(m, [=] WINNOW_HD(std::size_t q) { ns[q] = before[old_slot[src[q]]]; });
+  int* start = new_start.data();
+  const int* o = order.data();
+  const int* old_start = reverse_start.data();
+  parallel_for(n_keep + 1, [=] WINNOW_HD(std::size_t a) {
+    start[a] = a < n_keep ? before[old_start[o[a]]] : before[m_old];
+  });
+  reverse_slot.swap(new_slot);
+  reverse_start.swap(new_start);
 }
 
 void NeighborList::release_build_scratch() {

@@ -156,7 +156,8 @@ class NeighborList {
                      const DeviceArray<std::uint8_t>& old_touching, const Particles& p);
   void build_reverse(std::size_t n);
   void compact_rows(const DeviceArray<int>& order, const DeviceArray<int>& kept_before,
-                    const std::uint8_t* remove, std::size_t n_keep);
+                    const std::uint8_t* remove, std::size_t n_keep, DeviceArray<int>& source);
+  void compact_reverse(const DeviceArray<int>& order, const DeviceArray<int>& source, std::size_t n_keep);
 
  private:
   double skin_;
