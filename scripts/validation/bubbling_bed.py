@@ -170,6 +170,11 @@ def page(ctx, plt):
         spread_w = abs(halves[0][0] - halves[1][0]) / 2
         feature_rows.append((f"vertical particle velocity at {1e3 * z:.0f} mm, m/s",
                              f"walls {wall:+.3f}, middle {middle:+.3f}", f"halves ± {spread_w:.3f} / ± {spread_m:.3f}"))
+        # The paper's "up-turning tails": the bin at a wall moving up relative to its inner neighbour.
+        tails = [vz[h][0] - vz[h][1], vz[h][-1] - vz[h][-2]]
+        feature_rows.append((f"up-turning tail at the walls, {1e3 * z:.0f} mm (outer bin minus the next, m/s)",
+                             f"left {tails[0]:+.3f}, right {tails[1]:+.3f}",
+                             "turns up" if min(tails) > 0 else ("one side" if max(tails) > 0 else "no tail")))
         checks.append(Check(f"{1e3 * z:.0f} mm: mean vertical velocity in the middle, m/s, less twice its spread",
                             middle - 2 * spread_m, 0.0, 0.0, at_least=True, reference_name="(rising in the centre)"))
         checks.append(Check(f"{1e3 * z:.0f} mm: mean downward velocity at the walls, m/s, less twice its spread",
@@ -246,6 +251,11 @@ definition moves it by as much again). The mean pressure drop must equal
 the bed's buoyant weight per area within three standard errors of its 10
 block means (at least 1 %). The pressure signal's dominant frequency is
 reported; there is no published value for this bed to compare it with.
+The table says, from the numbers, whether each feature is there: the
+checks assert the wall-to-middle contrasts; the up-turning tails are
+reported, not asserted (4 mm bins resolve them only in the bin at each
+wall, and the paper gives them as a qualitative difference from earlier
+simulations).
 
 {TABLE}
 
