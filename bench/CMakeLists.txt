@@ -34,3 +34,8 @@ winnow_target_defaults(scale_bed)
 add_executable(cfd_bed_timing cfd_bed_timing.cpp)
 target_link_libraries(cfd_bed_timing PRIVATE winnow_cfd winnow_coupling)
 winnow_target_defaults(cfd_bed_timing)
+
+# The pair kernel alone on dem_bed's settled bed (docs/performance.md).
+add_executable(pair_kernel pair_kernel.cpp)
+target_link_libraries(pair_kernel PRIVATE winnow_formats)
+winnow_target_defaults(pair_kernel)

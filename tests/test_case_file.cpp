@@ -41,9 +41,19 @@ radius = 0.002
 positions = [[0.05, 0.05, 0.05], [0.05, 0.05, 0.06]]
 )";
 
-std::string write_case(const std::string& text, const std::string& name = "case.toml") {
-  const auto dir = std::filesystem::temp_directory_path() / "winnow_case_tests";
+// A folder of the running test's own: ctest runs the tests of this file
+// as parallel processes, which shared one case.toml before (and now and
+// then read each other's case).
+std::filesystem::path case_folder() {
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const auto dir = std::filesystem::temp_directory_path() / "winnow_case_tests" /
+                   (std::string(test->test_suite_name()) + "." + test->name());
   std::filesystem::create_directories(dir);
+  return dir;
+}
+
+std::string write_case(const std::string& text, const std::string& name = "case.toml") {
+  const auto dir = case_folder();
   const auto path = dir / name;
   std::ofstream(path) << text;
   return path.string();
@@ -144,7 +154,7 @@ TEST(CaseFile, CoincidentParticlesAreRefusedBeforeTheRun) {
   const std::string text = replace(valid_case, "[0.05, 0.05, 0.06]]", "[0.05, 0.05, 0.0505]]");
   const DemCase c = read_dem_case(write_case(text));
   RunOptions o;
-  o.output_directory = (std::filesystem::temp_directory_path() / "winnow_case_tests" / "out").string();
+  o.output_directory = (case_folder() / "out").string();
   try {
     run_dem_case(c, o, stdout);
     FAIL() << "an overlap of 87% of the diameter was accepted";
@@ -524,9 +534,7 @@ TEST(CaseFile, ParticlesFromACheckpointKeepPositionsSizesAndMaterials) {
   settings.time_step = 1e-5;
   settings.skin = 0.001;
   DemSystem sys(p, {}, {m, m, m, m}, {}, settings);
-  const auto dir = std::filesystem::temp_directory_path() / "winnow_case_tests";
-  std::filesystem::create_directories(dir);
-  write_checkpoint((dir / "settled.wnc").string(), sys.save());
+  write_checkpoint((case_folder() / "settled.wnc").string(), sys.save());
   const std::string text = replace(valid_case,
                                    "material = \"glass\"\nradius = 0.002\npositions = [[0.05, 0.05, 0.05], [0.05, "
                                    "0.05, 0.06]]",
@@ -549,7 +557,7 @@ TEST(CaseFile, ParticlesFromACheckpointKeepPositionsSizesAndMaterials) {
   EXPECT_NE(missing.find("checkpoint"), std::string::npos) << missing;
   EXPECT_NE(missing.find("nowhere.wnc"), std::string::npos) << missing;
   p.material[1] = 3;  // the fourth material: this case has one
-  write_checkpoint((dir / "settled.wnc").string(), DemSystem(p, {}, {m, m, m, m}, {}, settings).save());
+  write_checkpoint((case_folder() / "settled.wnc").string(), DemSystem(p, {}, {m, m, m, m}, {}, settings).save());
   const std::string material = error_of(text);
   EXPECT_NE(material.find("material #3"), std::string::npos) << material;
   EXPECT_NE(error_of(text + "radius = 0.002\n").find("radius"), std::string::npos);  // not with checkpoint

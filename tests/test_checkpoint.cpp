@@ -109,6 +109,57 @@ TEST(Checkpoint, WallSpringsOfBeforeTheSplitStillRestart) {
   EXPECT_TRUE(same_particle_bits(straight.particles_by_id(), second.particles_by_id()));
 }
 
+// A checkpoint written before the partners' forces were stored by pair
+// (each pair's reverse slot, nl.rev_slot, in place of the reverse order
+// nl.rev_pair) still restarts, and continues bit for bit; a slot outside
+// its partner's range is refused.
+TEST(Checkpoint, ReverseSlotsOfBeforeThePairOrderStillRestart) {
+  const Scene s = pour();
+  DemSystem straight = s.make(), first = s.make();
+  straight.run(1600);
+  first.run(1100);
+  const std::string path = scratch_file("pairs.wnc"), old = scratch_file("slots.wnc");
+  write_checkpoint(path, first.save());
+  const SectionFileKind kind{"WINNOWCK", checkpoint_format_version, "Winnow checkpoint"};
+  SectionReader r(kind, path);
+  r.parse();
+  const std::vector<int> pair = r.get<int>("nl.rev_pair");
+  ASSERT_GT(pair.size(), 500u);  // the pour of 1100 steps lists 776 pairs
+  std::vector<int> slot(pair.size(), -1);
+  for (std::size_t q = 0; q < pair.size(); ++q) slot[std::size_t(pair[q])] = int(q);
+  const auto write_old = [&](const std::vector<int>& slots) {
+    SectionWriter w(kind);
+    for (const std::string& tag : r.tags()) w.section(tag, r.view(tag));
+    w.section("nl.rev_slot", slots);
+    AtomicFile f(old);
+    w.write_to(f);
+    f.commit(Durability::synced);
+  };
+  write_old(slot);
+  DemSystem second = s.make();
+  second.restore(read_checkpoint(old));
+  second.run(500);
+  EXPECT_TRUE(same_particle_bits(straight.particles_by_id(), second.particles_by_id()));
+
+  std::swap(slot[0], slot[slot.size() - 1]);  // two pairs of different partners swap slots
+  write_old(slot);
+  EXPECT_NE(restart_error(old).find("reverse slot is outside its partner's range"), std::string::npos)
+      << restart_error(old);
+
+  std::vector<int> swapped = pair;  // the same damage in today's layout
+  std::swap(swapped[0], swapped[swapped.size() - 1]);
+  SectionWriter w(kind);
+  for (const std::string& tag : r.tags()) w.section(tag, r.view(tag));
+  w.section("nl.rev_pair", swapped);
+  {
+    AtomicFile f(old);
+    w.write_to(f);
+    f.commit(Durability::synced);
+  }
+  EXPECT_NE(restart_error(old).find("the reverse order names a pair outside its partner's range"), std::string::npos)
+      << restart_error(old);
+}
+
 // The checkpoint streamed from the running system's arrays (state_view, the
 // writer's path for runs) is byte for byte the file written from its host
 // copy (save), for a state with pair and wall histories and elastic-plastic

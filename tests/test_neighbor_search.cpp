@@ -51,7 +51,7 @@ Cloud random_cloud(int n, double side, Sizes sizes, double r_lo, double r_hi, do
 
 struct Built {
   HostParticles sorted;  // the particles in list order
-  std::vector<int> rows, partner, reverse_start, reverse_slot;
+  std::vector<int> rows, partner, reverse_start, reverse_pair;
   int levels = 0;
 };
 
@@ -67,7 +67,7 @@ Built build(const Cloud& c, int max_levels = 0) {
   b.rows = list.row_start.to_host();
   b.partner = list.partner.to_host();
   b.reverse_start = list.reverse_start.to_host();
-  b.reverse_slot = list.reverse_slot.to_host();
+  b.reverse_pair = list.reverse_pair.to_host();
   b.levels = list.level_count();
   return b;
 }
@@ -87,21 +87,20 @@ PairSet listed_pairs(const Built& b, std::size_t& duplicates, std::size_t& bad_s
       const std::int64_t a = b.sorted.id[i], c = b.sorted.id[std::size_t(j)];
       if (!out.insert({std::min(a, c), std::max(a, c)}).second) ++duplicates;
     }
-  // Reverse view: pair k sits at slot reverse_slot[k], in the range of its
-  // partner, each slot used once, the pairs of one partner in pair order.
-  std::vector<int> pair_at(b.reverse_slot.size(), -1);
-  for (std::size_t i = 0; i < n; ++i)
-    for (int k = b.rows[i]; k < b.rows[i + 1]; ++k) {
-      const int q = b.reverse_slot[std::size_t(k)], j = b.partner[std::size_t(k)];
-      if (q < b.reverse_start[std::size_t(j)] || q >= b.reverse_start[std::size_t(j) + 1] ||
-          pair_at[std::size_t(q)] >= 0)
-        ++bad_structure;
-      else
-        pair_at[std::size_t(q)] = k;
-    }
+  // Reverse view: the slots of partner j name the pairs whose partner is
+  // j, every pair once, in pair order.
+  const std::size_t m = b.partner.size();
+  std::vector<int> seen(m, 0);
+  if (b.reverse_pair.size() != m || b.reverse_start.size() != n + 1) return ++bad_structure, out;
   for (std::size_t j = 0; j < n; ++j)
-    for (int q = b.reverse_start[j] + 1; q < b.reverse_start[j + 1]; ++q)
-      if (pair_at[std::size_t(q)] <= pair_at[std::size_t(q) - 1]) ++bad_structure;
+    for (int q = b.reverse_start[j]; q < b.reverse_start[j + 1]; ++q) {
+      const int k = b.reverse_pair[std::size_t(q)];
+      if (k < 0 || std::size_t(k) >= m || b.partner[std::size_t(k)] != int(j) || seen[std::size_t(k)]++ ||
+          (q > b.reverse_start[j] && k <= b.reverse_pair[std::size_t(q) - 1]))
+        ++bad_structure;
+    }
+  for (int s : seen)
+    if (s != 1) ++bad_structure;
   return out;
 }
 
@@ -242,7 +241,7 @@ TEST(NeighborSearch, OneAndTwoThreadsBuildTheSameList) {
   EXPECT_EQ(one.rows, two.rows);
   EXPECT_EQ(one.partner, two.partner);
   EXPECT_EQ(one.reverse_start, two.reverse_start);
-  EXPECT_EQ(one.reverse_slot, two.reverse_slot);
+  EXPECT_EQ(one.reverse_pair, two.reverse_pair);
   EXPECT_GT(one.partner.size(), 5000u);
 }
 

@@ -87,7 +87,6 @@ void compute_pair_forces_as(Particles& p, NeighborList& list, const ForceContext
   const int* part = list.partner.data();
   Vec3* shear = list.shear.data();
   Vec3* rolling = list.rolling_spring.data();
-  const int* slot = list.reverse_slot.data();
   Vec3* fj = list.force_on_j.data();
   Vec3* tj = list.torque_on_j.data();
   std::uint8_t* touching = list.touching.data();
@@ -107,7 +106,7 @@ void compute_pair_forces_as(Particles& p, NeighborList& list, const ForceContext
       if (dist2 >= rsum * rsum &&
           !(cohesive && touching[k] && held_apart(props_i[v.material[j]], ri, v.radius[j], dist2))) {
         if (touching[k]) {  // contact just ended: springs and forces go to zero
-          shear[k] = fj[slot[k]] = tj[slot[k]] = Vec3{};
+          shear[k] = fj[k] = tj[k] = Vec3{};
           if (rolling_spring) rolling[k] = Vec3{};
           touching[k] = 0;
         }
@@ -126,11 +125,10 @@ void compute_pair_forces_as(Particles& p, NeighborList& list, const ForceContext
       // both torques are -R n x F_t; the rolling torque is opposite on j.
       const Vec3 arm = -cross(n, f.tangential_force);
       const Vec3 force = f.normal_force + f.tangential_force;
-      const int q = slot[k];
       f_sum += force;
       t_sum += ri * arm + f.rolling_torque;
-      fj[q] = -force;
-      tj[q] = v.radius[j] * arm - f.rolling_torque;
+      fj[k] = -force;
+      tj[k] = v.radius[j] * arm - f.rolling_torque;
     }
     v.force[i] = f_sum;
     v.torque[i] = t_sum;
@@ -143,6 +141,7 @@ void sum_particle_forces_as(Particles& p, NeighborList& list, const ForceContext
   const int* rev_rows = list.reverse_start.data();
   const Vec3* fj = list.force_on_j.data();
   const Vec3* tj = list.torque_on_j.data();
+  const int* rev_pair = list.reverse_pair.data();
   const ForceContext c = ctx;
   const std::size_t n = v.n;
   parallel_for(n, [=] WINNOW_HD(std::size_t i) {
@@ -152,9 +151,12 @@ void sum_particle_forces_as(Particles& p, NeighborList& list, const ForceContext
     Vec3 t = v.torque[i];
     if (v.ext_force) f += v.ext_force[i];
     if (v.ext_torque) t += v.ext_torque[i];
+    // Every slot is read, the zeros of pairs apart too: testing `touching`
+    // first mispredicts about half the time and costs more than it saves.
     for (int q = rev_rows[i]; q < rev_rows[i + 1]; ++q) {
-      f += fj[q];
-      t += tj[q];
+      const int k = rev_pair[q];
+      f += fj[k];
+      t += tj[k];
     }
     const WallContactsView wc = c.wall_contacts;
     // A particle without a slot has no wall within reach until the next rebuild.

@@ -36,9 +36,10 @@ struct ForceContext {
 };
 
 // Pair contacts: each particle's own row summed into its force/torque, the
-// partners' shares written to their reverse slots.
+// partners' shares written beside their pairs (force_on_j, torque_on_j).
 void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& ctx);
-// Completes each particle's force/torque: reverse slots, walls, gravity, hook;
+// Completes each particle's force/torque: its partners' shares (through the
+// reverse order), walls, gravity, hook;
 // then applies the second Verlet half kick if ctx.half_kick > 0.
 void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& ctx);
 
@@ -50,8 +51,12 @@ WINNOW_HD_INLINE ContactGeometry pair_geometry(Vec3 n, double overlap, Vec3 vi, 
   g.overlap = overlap;
   g.contact_velocity = vi - vj - cross(ri * wi + rj * wj, n);
   g.relative_omega = wi - wj;
-  g.r_eff = ri * rj / (ri + rj);
-  g.m_eff = mi * mj / (mi + mj);
+  // R* = ri rj / (ri + rj) and m* = mi mj / (mi + mj) from one division
+  // (a division costs as much as a dozen products in the pair kernel).
+  const double r_sum = ri + rj, m_sum = mi + mj;
+  const double inv = 1.0 / (r_sum * m_sum);
+  g.r_eff = (ri * rj) * (m_sum * inv);
+  g.m_eff = (mi * mj) * (r_sum * inv);
   g.inertia_i = 1.4 * mi * ri * ri;  // I + m r^2 with I = 2/5 m r^2
   g.inertia_j = 1.4 * mj * rj * rj;
   return g;

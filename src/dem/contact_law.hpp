@@ -77,12 +77,14 @@ WINNOW_HD_INLINE Vec3 tangential_force(const ContactGeometry& g, const PairPrope
   shear = rotate_into_plane(shear, g.normal);
   shear += dt * vt;
   Vec3 ft = -stiffness * shear - damping * vt;
-  const double magnitude = norm(ft);
   const double limit = p.friction * fabs(normal_magnitude);
-  if (magnitude > limit) {
+  // Compared squared: a sticking contact (most of a packed bed's) then
+  // takes no square root, which with the divisions bounds the pair
+  // kernel's speed (docs/performance.md, 2026-12-24).
+  if (norm2(ft) > limit * limit) {
     // Sliding: the whole force (spring and dashpot) sits on the Coulomb limit
     // and the spring is reset to what that force implies (as LAMMPS does).
-    ft = (limit / magnitude) * ft;
+    ft = (limit / norm(ft)) * ft;
     shear = stiffness > 0.0 ? (-1.0 / stiffness) * (ft + damping * vt) : Vec3{};
   }
   return ft;

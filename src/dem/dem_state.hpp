@@ -16,7 +16,7 @@ namespace winnow {
 struct NeighborListState {
   long rebuilds = 0;
   std::vector<Vec3> pos_at_build;
-  std::vector<int> row_start, partner, reverse_start, reverse_slot;
+  std::vector<int> row_start, partner, reverse_start, reverse_pair;
   std::vector<Vec3> shear, rolling_spring;
   std::vector<std::uint8_t> touching;
 };

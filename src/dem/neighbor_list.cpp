@@ -571,13 +571,10 @@ void NeighborList::carry_history(const DeviceArray<int>& old_row_start, const De
 void NeighborList::build_reverse(std::size_t n) {
   const std::size_t m = partner.size();
   DeviceArray<int> keys(partner);
-  DeviceArray<int> reverse_pair(m);  // the pairs in reverse order: needed only to number their slots
+  reverse_pair.resize(m);
   int* rp = reverse_pair.data();
   parallel_for(m, [=] WINNOW_HD(std::size_t k) { rp[k] = int(k); });
-  stable_sort_by_key(keys.data(), rp, m);
-  reverse_slot.resize(m);
-  int* slot = reverse_slot.data();
-  parallel_for(m, [=] WINNOW_HD(std::size_t q) { slot[rp[q]] = int(q); });
+  stable_sort_by_key(keys.data(), rp, m);  // grouped by partner, in pair order within a group
   reverse_start.resize(n + 1);
   lower_bound_of_each(keys.data(), m, int(n + 1), reverse_start.data());
 }
@@ -601,7 +598,7 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   // history and the new list never coexist with it (the build's peak).
   force_on_j.release();
   torque_on_j.release();
-  reverse_slot.release();
+  reverse_pair.release();
   const std::size_t n_keep = n - removed;
   if (n_keep == 0) {
     levels_ = NeighborLevels{};
@@ -613,7 +610,7 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
     partner.resize(0);
     shear.resize(0);
     rolling_spring.resize(0);
-    reverse_slot.resize(0);
+    reverse_pair.resize(0);
   } else {
     bin_and_sort(p, remove, n_keep);
     walls.permute(order_, n_keep, p, skin_);
@@ -740,25 +737,30 @@ void NeighborList::compact_rows(const DeviceArray<int>& order, const DeviceArray
 // slots before it; a kept particle's reverse rows start at the count of
 // kept slots before its old start.
 void NeighborList::compact_reverse(const DeviceArray<int>& order, const DeviceArray<int>& source, std::size_t n_keep) {
-  const std::size_t m_old = reverse_slot.size(), m = source.size();
-  DeviceArray<int> kept_slot(m_old + 1), slots_before(m_old + 1);
-  kept_slot.fill_zero();
-  int* ks = kept_slot.data();
+  const std::size_t m_old = reverse_pair.size(), m = source.size();
+  DeviceArray<int> new_pair_of(m_old);  // an old pair's new index, or -1: dropped
+  int* npo = new_pair_of.data();
   const int* src = source.data();
-  const int* old_slot = reverse_slot.data();
-  parallel_for(m, [=] WINNOW_HD(std::size_t q) { ks[old_slot[src[q]]] = 1; });
+  parallel_for(m_old, [=] WINNOW_HD(std::size_t k) { npo[k] = -1; });
+  parallel_for(m, [=] WINNOW_HD(std::size_t k) { npo[src[k]] = int(k); });
+  DeviceArray<int> kept_slot(m_old + 1), slots_before(m_old + 1);
+  int* ks = kept_slot.data();
+  const int* old_pair = reverse_pair.data();
+  parallel_for(m_old + 1, [=] WINNOW_HD(std::size_t q) { ks[q] = q < m_old && npo[old_pair[q]] >= 0 ? 1 : 0; });
   exclusive_scan(kept_slot.data(), slots_before.data(), m_old + 1);  // entry m_old: all kept slots
   const int* before = slots_before.data();
-  DeviceArray<int> new_slot(m), new_start(n_keep + 1);
-  int* ns = new_slot.data();
-  parallel_for(m, [=] WINNOW_HD(std::size_t q) { ns[q] = before[old_slot[src[q]]]; });
+  DeviceArray<int> new_pair(m), new_start(n_keep + 1);
+  int* np = new_pair.data();
+  parallel_for(m_old, [=] WINNOW_HD(std::size_t q) {
+    if (ks[q]) np[before[q]] = npo[old_pair[q]];
+  });
   int* start = new_start.data();
   const int* o = order.data();
   const int* old_start = reverse_start.data();
   parallel_for(n_keep + 1, [=] WINNOW_HD(std::size_t a) {
     start[a] = a < n_keep ? before[old_start[o[a]]] : before[m_old];
   });
-  reverse_slot.swap(new_slot);
+  reverse_pair.swap(new_pair);
   reverse_start.swap(new_start);
 }
 

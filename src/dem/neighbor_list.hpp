@@ -127,11 +127,14 @@ class NeighborList {
   // belong to the pairs whose partner is j, in pair order, so each particle
   // sums its forces itself (no atomics, same result on any thread count).
   DeviceArray<int> reverse_start;  // n + 1
-  // Slot of pair k in the reverse order.
-  DeviceArray<int> reverse_slot;
+  // The pair at each reverse slot.
+  DeviceArray<int> reverse_pair;
   // Written by the contact kernel each step: force and torque on partner j
-  // of pair k, at the pair's reverse slot, so each particle then reads its
-  // contributions from contiguous memory (its own row it sums directly).
+  // of pair k, at k, so the kernel's stores run along its row; each
+  // particle then gathers its contributions through reverse_pair (its own
+  // row it sums directly). Stored at the reverse slots instead, the
+  // scattered stores cost a fifth of the pair kernel (docs/performance.md,
+  // 2026-12-24).
   // Not saved: rebuilt as zero (48 bytes a pair, a fifth of a packed bed's
   // memory, freed while the list is built).
   DeviceArray<Vec3> force_on_j, torque_on_j;

@@ -25,7 +25,7 @@ void for_each_list_field(A& a, B& b, Visit&& visit) {
   visit("nl.row_start", a.row_start, b.row_start, ListFieldLength::rows);
   visit("nl.partner", a.partner, b.partner, ListFieldLength::pairs);
   visit("nl.rev_start", a.reverse_start, b.reverse_start, ListFieldLength::rows);
-  visit("nl.rev_slot", a.reverse_slot, b.reverse_slot, ListFieldLength::pairs);
+  visit("nl.rev_pair", a.reverse_pair, b.reverse_pair, ListFieldLength::pairs);
   visit("nl.shear", a.shear, b.shear, ListFieldLength::pairs);
   visit("nl.rolling", a.rolling_spring, b.rolling_spring, ListFieldLength::optional_pairs);
   visit("nl.touching", a.touching, b.touching, ListFieldLength::pairs);

@@ -136,6 +136,22 @@ void read_wall_springs(SectionReader& r, WallContactsState& w) {
   }
 }
 
+// The reverse order of a checkpoint written before it was saved (each
+// pair's slot instead, nl.rev_slot): the pair at each slot, once each
+// pair's slot is checked to lie in its partner's range and to be its own.
+std::vector<int> pairs_at_slots(SectionReader& r, const NeighborListState& l, const std::vector<int>& slot) {
+  const std::size_t m = l.partner.size();
+  if (slot.size() != m) r.fail("the reverse slots differ in length from the pairs");
+  std::vector<int> pair(m, -1);
+  for (std::size_t k = 0; k < m; ++k) {
+    const int q = slot[k], j = l.partner[k];
+    if (q < l.reverse_start[std::size_t(j)] || q >= l.reverse_start[std::size_t(j) + 1] || pair[std::size_t(q)] >= 0)
+      r.fail("a pair's reverse slot is outside its partner's range or shared with another pair");
+    pair[std::size_t(q)] = int(k);
+  }
+  return pair;
+}
+
 }  // namespace
 
 HostParticles read_checkpoint_spheres(const std::string& path) {
@@ -173,8 +189,12 @@ DemState read_checkpoint(const std::string& path) {
     if (len != n && len != 0) r.fail("the particle sections differ in length");
   NeighborListState& l = s.list;
   for_each_list_field(l, [&](const char* section, auto& field, ListFieldLength) {
+    // Before the partners' forces were stored by pair, a checkpoint held
+    // each pair's slot (nl.rev_slot) instead: inverted once checked.
+    if (static_cast<const void*>(&field) == &l.reverse_pair && !r.has(section) && r.has("nl.rev_slot")) return;
     field = r.get<typename std::decay_t<decltype(field)>::value_type>(section);
   });
+  const std::vector<int> reverse_slot = r.has("nl.rev_slot") ? r.get<int>("nl.rev_slot") : std::vector<int>{};
   if (r.has("w.slot")) s.walls.slot = r.get<int>("w.slot");  // absent before slots: one per particle
   read_wall_springs(r, s.walls);
   s.walls.active = r.get<std::uint64_t>("w.active");
@@ -227,15 +247,17 @@ DemState read_checkpoint(const std::string& path) {
     for (std::size_t i = 0; i < n; ++i)
       if ((*rows)[i] > (*rows)[i + 1]) r.fail("the neighbour-list rows are not ordered");
   }
-  // Each pair's reverse slot lies in its partner's range, and no two pairs
-  // share one: the contact kernel writes the force on j there.
-  if (l.reverse_slot.size() != m) r.fail("the reverse slots differ in length from the pairs");
-  std::vector<std::uint8_t> slot_used(m, 0);
-  for (std::size_t k = 0; k < m; ++k) {
-    const int q = l.reverse_slot[k], j = l.partner[k];
-    if (q < l.reverse_start[std::size_t(j)] || q >= l.reverse_start[std::size_t(j) + 1] || slot_used[std::size_t(q)]++)
-      r.fail("a pair's reverse slot is outside its partner's range or shared with another pair");
-  }
+  if (!reverse_slot.empty()) l.reverse_pair = pairs_at_slots(r, l, reverse_slot);
+  // The reverse order names each pair once, in its partner's range: each
+  // particle sums the forces on it through it.
+  if (l.reverse_pair.size() != m) r.fail("the reverse order differs in length from the pairs");
+  std::vector<std::uint8_t> listed(m, 0);
+  for (std::size_t j = 0; j < n; ++j)
+    for (int q = l.reverse_start[j]; q < l.reverse_start[j + 1]; ++q) {
+      const int k = l.reverse_pair[std::size_t(q)];
+      if (k < 0 || std::size_t(k) >= m || l.partner[std::size_t(k)] != int(j) || listed[std::size_t(k)]++)
+        r.fail("the reverse order names a pair outside its partner's range, or twice");
+    }
   return s;
 }
 
