@@ -34,7 +34,7 @@ struct DemSettings {
 // Wall-clock seconds of the parts of the DEM step, when timing is on
 // (stage_timer.hpp): the paper's breakdown (He et al. 2020, Fig. 7) as the
 // kernels are fused here. The wall contacts are summed in the same
-// per-particle kernel as the pair forces' reverse slots, gravity and the
+// per-particle kernel as the partners' shares of the pair forces, gravity and the
 // second half kick, so they are timed together. The force hook is not
 // timed here: its owner (a coupling) times its own parts.
 struct DemTimings {
@@ -43,7 +43,7 @@ struct DemTimings {
   double integration = 0.0;     // first half kick and drift, moving walls placed
   double neighbour_list = 0.0;  // displacement check and rebuilds (sort, bins, pair search, history carry)
   double pair_forces = 0.0;     // particle-particle contacts over the list
-  double wall_forces_and_sum = 0.0;  // reverse slots, walls and meshes, gravity, second half kick
+  double wall_forces_and_sum = 0.0;  // partners' shares, walls and meshes, gravity, second half kick
   long steps = 0;
   double total() const {
     return insertion + outlets + integration + neighbour_list + pair_forces + wall_forces_and_sum;
