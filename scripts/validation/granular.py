@@ -1,11 +1,11 @@
 """Granular flow: the conical hopper's discharge rate over a range of orifice
 diameters against Beverloo's correlation, its constants fitted
 (cases/conical_hopper; the hoppers made by its make_hopper.py)."""
-import csv
 import math
 import os
 import subprocess
 
+import beverloo_fit
 from report import Check, save_figure
 
 NAME = "granular"
@@ -34,21 +34,9 @@ def case_text(stl):
 
 
 def steady_rate(path):
-    """The discharge rate, kg/s: a least-squares line through the
-    cumulative mass against time while 15 % to 65 % of the fill has left
+    """The discharge rate, kg/s, while 15 % to 65 % of the fill has left
     (after the start-up, before the cone empties)."""
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    t = [float(r["time_s"]) for r in rows]
-    m = [float(r["orifice_total_mass_kg"]) for r in rows]
-    total = m[-1]
-    pts = [(a, b) for a, b in zip(t, m) if 0.15 * FILL_MASS <= b <= 0.65 * FILL_MASS]
-    if len(pts) < 4:
-        raise RuntimeError(f"{path}: too few rows in the steady window ({len(pts)})")
-    n = len(pts)
-    mt, mm = sum(p[0] for p in pts) / n, sum(p[1] for p in pts) / n
-    slope = sum((p[0] - mt) * (p[1] - mm) for p in pts) / sum((p[0] - mt) ** 2 for p in pts)
-    return slope, total, n
+    return beverloo_fit.steady_rate(path, FILL_MASS, 0.15, 0.65)
 
 
 def run(ctx, threads):
@@ -85,19 +73,9 @@ def page(ctx, plt):
         rows.append((1e-3 * d, w, total, n))
     # Beverloo, W = C rho_b sqrt(g) (D - k d)^(5/2): W^(2/5) is linear in D,
     # slope (C rho_b sqrt g)^(2/5), crossing zero at D = k d.
-    xs, ys = [r[0] for r in rows], [r[1] ** 0.4 for r in rows]
-    n = len(xs)
-    mx, my = sum(xs) / n, sum(ys) / n
-    sxx = sum((x - mx) ** 2 for x in xs)
-    slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
-    icpt = my - slope * mx
-    c_fit, k_fit = slope ** 2.5 / (RHO_B * math.sqrt(G)), -icpt / (slope * D_P)
-    resid = [y - (icpt + slope * x) for x, y in zip(xs, ys)]
-    s2 = sum(e * e for e in resid) / (n - 2)
-    se_slope = math.sqrt(s2 / sxx)
-    se_c = 2.5 * c_fit * se_slope / slope  # C ∝ slope^2.5
-    se_icpt = math.sqrt(s2 * (1.0 / n + mx * mx / sxx))
-    se_k = abs(k_fit) * math.sqrt((se_icpt / icpt) ** 2 + (se_slope / slope) ** 2)
+    xs = [r[0] for r in rows]
+    c_fit, k_fit, se_c, se_k, slope, icpt, ys = beverloo_fit.fit_power_law(
+        xs, [r[1] for r in rows], 2.5, RHO_B * math.sqrt(G), D_P)
     checks = [
         Check(f"fitted discharge constant C (± {se_c:.3f} from the fit)", c_fit, 0.60, 0.10 / 0.60,
               reference_name="(0.55–0.65, Nedderman 1992)"),

@@ -2,11 +2,11 @@
 of slot widths against the plane-flow form of Beverloo's correlation, its
 constants fitted (the spheres, walls and periodic depth of
 cases/hopper_discharge, its wedge replaced by a flat floor)."""
-import csv
 import math
 import os
 import subprocess
 
+import beverloo_fit
 from report import Check, save_figure
 
 NAME = "slot_hopper"
@@ -62,21 +62,11 @@ def case_text(slot):
 
 
 def steady_rate(path):
-    """The discharge rate, kg/s: a least-squares line through the cumulative
-    mass against time while 15 % to 50 % of the fill has left (after the
-    start-up; before the heap left on the floor beside the slot reaches
-    down to it, which on a flat bottom happens sooner than in a cone)."""
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    t = [float(r["time_s"]) for r in rows]
-    m = [float(r["orifice_total_mass_kg"]) for r in rows]
-    pts = [(a, b) for a, b in zip(t, m) if 0.15 * FILL_MASS <= b <= 0.50 * FILL_MASS]
-    if len(pts) < 4:
-        raise RuntimeError(f"{path}: too few rows in the steady window ({len(pts)})")
-    n = len(pts)
-    mt, mm = sum(p[0] for p in pts) / n, sum(p[1] for p in pts) / n
-    slope = sum((p[0] - mt) * (p[1] - mm) for p in pts) / sum((p[0] - mt) ** 2 for p in pts)
-    return slope, m[-1], n
+    """The discharge rate, kg/s, while 15 % to 50 % of the fill has left
+    (after the start-up; before the heap left on the floor beside the slot
+    reaches down to it, which on a flat bottom happens sooner than in a
+    cone)."""
+    return beverloo_fit.steady_rate(path, FILL_MASS, 0.15, 0.50)
 
 
 def run(ctx, threads):
@@ -103,22 +93,8 @@ def beverloo_slot(b, c=1.03, k=1.5):
 
 
 def fit(xs, ws):
-    """C and k of W = C rho_b sqrt(g) L (b - k d)^(3/2) from a least-squares
-    line through W^(2/3) against b, with their standard errors."""
-    ys = [w ** (2.0 / 3.0) for w in ws]
-    n = len(xs)
-    mx, my = sum(xs) / n, sum(ys) / n
-    sxx = sum((x - mx) ** 2 for x in xs)
-    slope = sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / sxx
-    icpt = my - slope * mx
-    c = slope ** 1.5 / (RHO_B * math.sqrt(G) * DEPTH)
-    k = -icpt / (slope * D_P)
-    s2 = sum((y - icpt - slope * x) ** 2 for x, y in zip(xs, ys)) / (n - 2)
-    se_slope = math.sqrt(s2 / sxx)
-    se_icpt = math.sqrt(s2 * (1.0 / n + mx * mx / sxx))
-    se_c = 1.5 * c * se_slope / slope  # C ∝ slope^1.5
-    se_k = abs(k) * math.sqrt((se_icpt / icpt) ** 2 + (se_slope / slope) ** 2)
-    return c, k, se_c, se_k, slope, icpt, ys
+    """C and k of W = C rho_b sqrt(g) L (b - k d)^(3/2), with their standard errors."""
+    return beverloo_fit.fit_power_law(xs, ws, 1.5, RHO_B * math.sqrt(G) * DEPTH, D_P)
 
 
 def page(ctx, plt):
