@@ -73,6 +73,18 @@ TEST(Checkpoint, RestartAtStepKEndsBitIdentical) {
   EXPECT_EQ(second.neighbors().rebuild_count(), straight.neighbors().rebuild_count());
 }
 
+// Writes `path`: the sections `r` has not taken yet, plus `tag` holding
+// `values` (tests rewrite files of older layouts, or damaged ones, so).
+template <class T>
+void rewrite_with(const SectionReader& r, const std::string& path, const char* tag, const std::vector<T>& values) {
+  SectionWriter w({"WINNOWCK", checkpoint_format_version, "Winnow checkpoint"});
+  for (const std::string& t : r.tags()) w.section(t, r.view(t));
+  w.section(tag, values);
+  AtomicFile f(path);
+  w.write_to(f);
+  f.commit(Durability::synced);
+}
+
 // A checkpoint written before the wall springs were split (one w.history
 // section: the tangential and rolling spring of each wall contact side by
 // side) still restarts, and continues bit for bit.
@@ -95,14 +107,7 @@ TEST(Checkpoint, WallSpringsOfBeforeTheSplitStillRestart) {
     rolling_held += norm(rolling[k]) > 0.0;
   }
   EXPECT_GT(rolling_held, 0u);
-  SectionWriter w(kind);
-  for (const std::string& tag : r.tags()) w.section(tag, r.view(tag));
-  w.section("w.history", both);
-  {
-    AtomicFile f(old);
-    w.write_to(f);
-    f.commit(Durability::synced);
-  }
+  rewrite_with(r, old, "w.history", both);
   DemSystem second = s.make();
   second.restore(read_checkpoint(old));
   second.run(500);
@@ -127,35 +132,20 @@ TEST(Checkpoint, ReverseSlotsOfBeforeThePairOrderStillRestart) {
   ASSERT_GT(pair.size(), 500u);  // the pour of 1100 steps lists 776 pairs
   std::vector<int> slot(pair.size(), -1);
   for (std::size_t q = 0; q < pair.size(); ++q) slot[std::size_t(pair[q])] = int(q);
-  const auto write_old = [&](const std::vector<int>& slots) {
-    SectionWriter w(kind);
-    for (const std::string& tag : r.tags()) w.section(tag, r.view(tag));
-    w.section("nl.rev_slot", slots);
-    AtomicFile f(old);
-    w.write_to(f);
-    f.commit(Durability::synced);
-  };
-  write_old(slot);
+  rewrite_with(r, old, "nl.rev_slot", slot);
   DemSystem second = s.make();
   second.restore(read_checkpoint(old));
   second.run(500);
   EXPECT_TRUE(same_particle_bits(straight.particles_by_id(), second.particles_by_id()));
 
   std::swap(slot[0], slot[slot.size() - 1]);  // two pairs of different partners swap slots
-  write_old(slot);
+  rewrite_with(r, old, "nl.rev_slot", slot);
   EXPECT_NE(restart_error(old).find("reverse slot is outside its partner's range"), std::string::npos)
       << restart_error(old);
 
   std::vector<int> swapped = pair;  // the same damage in today's layout
   std::swap(swapped[0], swapped[swapped.size() - 1]);
-  SectionWriter w(kind);
-  for (const std::string& tag : r.tags()) w.section(tag, r.view(tag));
-  w.section("nl.rev_pair", swapped);
-  {
-    AtomicFile f(old);
-    w.write_to(f);
-    f.commit(Durability::synced);
-  }
+  rewrite_with(r, old, "nl.rev_pair", swapped);
   EXPECT_NE(restart_error(old).find("the reverse order names a pair outside its partner's range"), std::string::npos)
       << restart_error(old);
 }
