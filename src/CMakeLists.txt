@@ -73,7 +73,7 @@ add_library(winnow_formats STATIC
   formats/case_file.cpp formats/shared_tables.cpp formats/toml_reader.cpp formats/memory_estimate.cpp
   formats/cfd_case.cpp formats/stl_reader.cpp formats/vtk_writer.cpp formats/frame_writer.cpp
   formats/checkpoint.cpp formats/fluid_checkpoint.cpp formats/section_file.cpp formats/atomic_file.cpp
-  formats/csv_rows.cpp formats/outlet_log.cpp formats/timing_report.cpp formats/progress.cpp
+  formats/csv_rows.cpp formats/outlet_log.cpp formats/wall_load_log.cpp formats/timing_report.cpp formats/progress.cpp
   formats/placement_check.cpp formats/instability_advice.cpp)
 winnow_layer_includes(winnow_formats formats)
 target_link_libraries(winnow_formats PUBLIC winnow_coupling winnow_cfd tomlplusplus::tomlplusplus fmt::fmt)

@@ -14,6 +14,7 @@ add_executable(winnow_tests
   test_checkpoint.cpp
   test_periodic.cpp
   test_outlets.cpp
+  test_wall_load.cpp
   test_insertion.cpp
   test_mesh_walls.cpp
   test_size_distribution.cpp

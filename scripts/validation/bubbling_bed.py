@@ -154,6 +154,22 @@ def monitors(path, drop_key):
     return t, dp, height, solid
 
 
+def wall_load(path):
+    """The walls' vertical load on the spheres (wall_load.csv: mean force over
+    each interval, stamped at its end), per area of the distributor, from START."""
+    with open(path) as f:
+        rows = [r for r in csv.DictReader(f) if float(r["time_s"]) > START + 1e-9]
+    return (np.array([float(r["time_s"]) for r in rows]),
+            np.array([float(r["mean_force_z_N"]) for r in rows]) / (WIDTH * DEPTH))
+
+
+def blocks_of(t, v, blocks=10):
+    """The means of v over `blocks` equal spans of START..END_TIME (by time, so
+    two signals sampled differently share their blocks)."""
+    edges = np.linspace(START, END_TIME, blocks + 1)
+    return np.array([v[(t > edges[b]) & (t <= edges[b + 1])].mean() for b in range(blocks)])
+
+
 def route_data(folder, route):
     """Void fraction frames, the particle frames' folder and the monitors of
     one route; both routes' monitors measure the drop between the inlet and
@@ -207,6 +223,13 @@ def route_results(folder, route):
     r["t"], r["dp"] = t, dp
     r["weight"] = solid * (RHO_P - RHO_G) * G / (WIDTH * DEPTH)
     r["dp_mean"], r["dp_se"] = block_mean(dp)
+    # The momentum balance: what the gas does not carry of the bed's weight,
+    # the distributor and the side walls do (docs/case-file.md, "Wall load").
+    dem_out = particles
+    tw, fw = wall_load(os.path.join(dem_out, "wall_load.csv"))
+    r["wall_mean"] = float(fw.mean())
+    both = blocks_of(t, dp) + blocks_of(tw - 0.5 * float(np.median(np.diff(tw))), fw)
+    r["balance_mean"], r["balance_se"] = float(both.mean()), float(both.std(ddof=1) / math.sqrt(len(both)))
     r["h_mean"], r["h_se"] = block_mean(height)
     r["f_peak"], r["freq"], r["power"] = dominant_frequency(t, dp)
     # The bed's surface: where the time- and width-averaged solid fraction
@@ -222,8 +245,9 @@ def route_results(folder, route):
 
 def route_checks(label, r):
     """One route's checks and the table's rows of features, from the numbers."""
-    checks = [Check(f"{label}: mean bed pressure drop, Pa (± {r['dp_se']:.1f} standard error of 10 block means)",
-                    r["dp_mean"], r["weight"], max(3.0 * r["dp_se"] / r["weight"], 0.01),
+    checks = [Check(f"{label}: momentum balance: mean bed pressure drop plus the walls' load per area, Pa "
+                    f"(± {r['balance_se']:.1f} standard error of 10 block means)",
+                    r["balance_mean"], r["weight"], max(3.0 * r["balance_se"] / r["weight"], 0.01),
                     reference_name="(buoyant weight per area)")]
     rows = []
     for h, z in enumerate(VOID_HEIGHTS):
@@ -265,6 +289,8 @@ def route_checks(label, r):
     rows.append(("settled height (0.6 solids), m", f"{r['settled']:.4f}", "≈ 0.03 m quoted"))
     rows.append(("mean bed pressure drop, Pa", f"{r['dp_mean']:.1f} ± {r['dp_se']:.1f}",
                  f"buoyant weight per area {r['weight']:.1f}"))
+    rows.append(("the walls' mean vertical load per area (distributor and side walls), Pa", f"{r['wall_mean']:.2f}",
+                 "wall_load.csv"))
     rows.append(("dominant pressure-drop frequency, Hz", f"{r['f_peak']:.2f}", "resolution 1 Hz (1 s segments)"))
     rows.append(("fluid frames averaged", f"{r['n_fluid']}", "every 0.01 s (built-in), "
                  f"{FOAM_WRITE:g} s (winnowFoam)"))
@@ -359,9 +385,17 @@ about 0.05 m from about 0.03 m settled (Khawaja 2015, quoting the
 experiment); the surface here is taken where the averaged solid fraction
 falls to half its value at 10 mm, and checked within 20 % of 0.05 m (the
 quoted height has one significant figure, ± 10 %, and a bubbling surface's
-definition moves it by as much again). The mean pressure drop must equal
-the bed's buoyant weight per area within three standard errors of its 10
-block means (at least 1 %). The pressure signal's dominant frequency is
+definition moves it by as much again). The **momentum balance** is checked
+instead of the pressure drop alone: over a long window the spheres' momentum
+does not change, so the bed's buoyant weight is carried by the gas (the
+pressure drop times the area) and by the walls (spheres resting on the
+distributor, friction on the side walls), whose load the DEM measures
+exactly (`wall_load.csv`, `[output] wall_load_interval` in the case). Their
+sum per area must equal the buoyant weight per area within three standard
+errors of its 10 block means (at least 1 %). The pressure drop alone must
+fall short of the weight by what the walls carry: checking it against the
+weight, as this page did before, passes a route that overstates its drop by
+the walls' share (about 2 % here) and fails one that gets it right. The pressure signal's dominant frequency is
 reported; there is no published value for this bed to compare it with.
 Both routes are checked alike, each against the references (not against
 each other: their beds bubble differently in detail, staggered against

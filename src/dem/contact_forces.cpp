@@ -159,6 +159,10 @@ void sum_particle_forces_as(Particles& p, NeighborList& list, const ForceContext
       t += tj[k];
     }
     const WallContactsView wc = c.wall_contacts;
+    // The walls' part, as the difference it makes: summing it apart first
+    // would change the force's rounding, and keeping the load must not
+    // change the run.
+    const Vec3 without_walls = f;
     // A particle without a slot has no wall within reach until the next rebuild.
     const int slot = wc.slot[i];
     if (slot >= 0) add_wall_contacts<U>(c, v, i, std::size_t(slot), f, t);
@@ -167,6 +171,7 @@ void sum_particle_forces_as(Particles& p, NeighborList& list, const ForceContext
                             c.pair_table + std::size_t(v.material[i]) * c.n_materials};
       add_mesh_contacts(c.meshes, wc.mesh_slots + kMeshContactSlots * i, mp, c.settings, c.dt, f, t);
     }
+    if (c.wall_force) c.wall_force[i] = f - without_walls;
     v.force[i] = f;
     v.torque[i] = t;
     if (c.half_kick > 0.0) half_kick(v.vel[i], v.omega[i], f, t, v.mass[i], ri, c.half_kick);

@@ -33,6 +33,9 @@ struct ForceContext {
   // The law every pair shares, if one does (contact_law.hpp, UniformLaw):
   // the kernels are then the ones compiled for it.
   UniformLaw uniform_law = UniformLaw::any;
+  // Per particle, when set: the force its walls and meshes exert on it in
+  // this evaluation (DemSystem's wall load; null: not kept).
+  Vec3* wall_force = nullptr;
 };
 
 // Pair contacts: each particle's own row summed into its force/torque, the

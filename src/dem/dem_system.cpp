@@ -5,6 +5,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "core/algorithms.hpp"
 #include "core/stage_timer.hpp"
 #include "dem/integrator.hpp"
 #include "dem/outlet_removal.hpp"
@@ -97,9 +98,29 @@ double DemSystem::largest_radius(const HostParticles& particles) const {
 }
 
 void DemSystem::compute_forces(double dt_history, double half_kick) {
-  const ForceContext c = context(dt_history, half_kick);
+  ForceContext c = context(dt_history, half_kick);
+  if (keep_wall_load_) {
+    wall_force_.resize(particles_.size());  // every entry written by the sum below
+    c.wall_force = wall_force_.data();
+  }
   timed(timing_, timings_.pair_forces, [&] { compute_pair_forces(particles_, list_, c); });
   timed(timing_, timings_.wall_forces_and_sum, [&] { sum_particle_forces(particles_, list_, c); });
+  if (keep_wall_load_ && dt_history > 0.0) wall_impulse_ += dt_history * total_wall_force();
+}
+
+void DemSystem::keep_wall_load(bool on) {
+  keep_wall_load_ = on;
+  wall_impulse_ = Vec3{};
+  if (!on) wall_force_.release();
+}
+
+// In a fixed order of chunks (transform_reduce_index): the same sum on any
+// thread count.
+Vec3 DemSystem::total_wall_force() const {
+  const Vec3* f = wall_force_.data();
+  return transform_reduce_index(
+      particles_.size(), [=] WINNOW_HD(std::size_t i) { return f[i]; }, Vec3{},
+      [] WINNOW_HD(Vec3 a, Vec3 b) { return a + b; });
 }
 
 void DemSystem::step() {

@@ -89,6 +89,13 @@ class DemSystem {
   Particles& particles() { return particles_; }
   const NeighborList& neighbors() const { return list_; }
   const OutletTotals& outlet_totals() const { return outlet_totals_; }
+  // The load of the walls and meshes: once kept, the impulse all of them
+  // together exert on the particles is summed over every step from then on
+  // (F(t + dt) dt a step, the force velocity Verlet's second half kick
+  // takes), so a mean force over an interval is the difference of two
+  // impulses over its length. Costs a force per particle and a sum a step.
+  void keep_wall_load(bool on);
+  Vec3 wall_impulse() const { return wall_impulse_; }  // N s since keep_wall_load(true)
   const std::vector<Inserter>& inserters() const { return inserters_; }
   Diagnostics diagnostics();
   // Times the parts of every step from now on (DemTimings), or stops.
@@ -114,6 +121,7 @@ class DemSystem {
   // Drops the particles flagged non-zero in flags_ (`count` of them).
   void remove_flagged(std::size_t count);
   void compute_forces(double dt_history, double half_kick);
+  Vec3 total_wall_force() const;
   // Puts the walls and meshes where their prescribed motion has them at t.
   void place_walls(double t);
   double largest_radius(const HostParticles& particles) const;
@@ -144,6 +152,9 @@ class DemSystem {
   std::function<void()> force_hook_;
   bool timing_ = false;
   DemTimings timings_;
+  bool keep_wall_load_ = false;
+  DeviceArray<Vec3> wall_force_;  // per particle, the last evaluation's (kept only then)
+  Vec3 wall_impulse_;
 };
 
 }  // namespace winnow

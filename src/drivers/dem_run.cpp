@@ -15,6 +15,7 @@
 #include "formats/frame_writer.hpp"
 #include "formats/instability_advice.hpp"
 #include "formats/outlet_log.hpp"
+#include "formats/wall_load_log.hpp"
 #include "formats/placement_check.hpp"
 #include "formats/progress.hpp"
 #include "formats/vtk_writer.hpp"
@@ -134,6 +135,14 @@ RunSummary run_steps(DemCase& c, const RunOptions& options, std::FILE* log, Last
   if (!c.outlet_names.empty())
     outlet_log = std::make_unique<OutletLog>((std::filesystem::path(dir) / "outlets.csv").string(), c.outlet_names,
                                              sys.outlet_totals(), sys.time());
+  const double wall_load_interval = c.output.wall_load_interval;
+  double next_wall_load_row = next_multiple(wall_load_interval, sys.time(), dt);
+  std::unique_ptr<WallLoadLog> wall_load_log;
+  if (wall_load_interval > 0.0) {
+    sys.keep_wall_load(true);
+    wall_load_log = std::make_unique<WallLoadLog>((std::filesystem::path(dir) / "wall_load.csv").string(),
+                                                  sys.wall_impulse(), sys.time());
+  }
   Diagnostics d;
   std::vector<bool> warned(sys.inserters().size(), false);
   TransferCounters in_steps;  // host<->device copies made by the steps themselves
@@ -150,6 +159,10 @@ RunSummary run_steps(DemCase& c, const RunOptions& options, std::FILE* log, Last
       outlet_log->row(sys.time(), sys.outlet_totals());
       next_outlet_row = next_multiple(outlet_interval, sys.time(), dt);
     }
+    if (wall_load_log && sys.time() >= next_wall_load_row - 0.5 * dt && !last) {
+      wall_load_log->row(sys.time(), sys.wall_impulse());
+      next_wall_load_row = next_multiple(wall_load_interval, sys.time(), dt);
+    }
     if (c.output.checkpoint_interval > 0.0 && sys.time() >= next_checkpoint - 0.5 * dt && !last) {
       check_finite(sys.diagnostics(), sys);  // never a checkpoint of a non-finite state over a good one
       write_checkpoint(checkpoint, sys.state_view(), log);
@@ -165,6 +178,7 @@ RunSummary run_steps(DemCase& c, const RunOptions& options, std::FILE* log, Last
   }
   frames.write(sys);
   if (outlet_log) outlet_log->row(sys.time(), sys.outlet_totals());
+  if (wall_load_log) wall_load_log->row(sys.time(), sys.wall_impulse());
   d = sys.diagnostics();
   check_finite(d, sys);
   write_checkpoint(checkpoint, sys.state_view(), log);

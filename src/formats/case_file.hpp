@@ -18,6 +18,7 @@ struct OutputSettings {
   double checkpoint_interval = 0.0; // simulated seconds between checkpoints; 0 = at the end only
   double outlet_interval = 0.0;     // simulated seconds between outlets.csv rows; 0 = the frame interval
   double outlet_row_interval() const { return outlet_interval > 0.0 ? outlet_interval : interval; }
+  double wall_load_interval = 0.0;  // simulated seconds between wall_load.csv rows; 0 = no wall_load.csv
 };
 
 // The DEM server's side of the coupling link (docs/protocol.md).

@@ -30,6 +30,7 @@ OutputSettings read_output_table(TableReader& top, const std::string& file) {
   o.progress_interval = r.number("progress_interval", 2.0, positive());
   o.checkpoint_interval = r.number("checkpoint_interval", 0.0, non_negative());
   o.outlet_interval = r.number("outlet_interval", 0.0, non_negative());
+  o.wall_load_interval = r.number("wall_load_interval", 0.0, non_negative());
   r.finish();
   return o;
 }

@@ -20,6 +20,7 @@
 #include "formats/frame_writer.hpp"
 #include "formats/instability_advice.hpp"
 #include "formats/outlet_log.hpp"
+#include "formats/wall_load_log.hpp"
 #include "formats/placement_check.hpp"
 #include "formats/progress.hpp"
 #include "formats/timing_report.hpp"
@@ -143,7 +144,9 @@ class DemServer {
   std::unique_ptr<FrameWriter> frames_;
   std::unique_ptr<Progress> progress_;
   std::unique_ptr<OutletLog> outlet_log_;
+  std::unique_ptr<WallLoadLog> wall_load_log_;
   double next_frame_ = INFINITY, next_checkpoint_ = INFINITY, next_outlet_row_ = INFINITY;
+  double next_wall_load_row_ = INFINITY;
   CellCouplingResult::Host results_;  // the last RESULTS' arrays, kept between steps
   FluidState fields_;                 // the last FIELDS' arrays, kept between steps
   double summary_[WINNOW_DEM_SUMMARY_VALUES] = {};
@@ -174,6 +177,11 @@ DemServer::DemServer(DemCase& c, const ServeOptions& o, std::FILE* log)
   if (!c.outlet_names.empty())
     outlet_log_ = std::make_unique<OutletLog>((std::filesystem::path(dir_) / "outlets.csv").string(), c.outlet_names,
                                               sys_.outlet_totals(), sys_.time());
+  if (c.output.wall_load_interval > 0.0) {
+    sys_.keep_wall_load(true);
+    wall_load_log_ = std::make_unique<WallLoadLog>((std::filesystem::path(dir_) / "wall_load.csv").string(),
+                                                   sys_.wall_impulse(), sys_.time());
+  }
 }
 
 // A coupled DEM steps at the CFD step over the sub-steps, not at the case's
@@ -614,6 +622,10 @@ void DemServer::write_output(bool force) {
     outlet_log_->row(sys_.time(), sys_.outlet_totals());
     next_outlet_row_ = next_multiple(case_.output.outlet_row_interval(), sys_.time(), dt);
   }
+  if (wall_load_log_ && sys_.time() >= next_wall_load_row_ - 0.5 * dt) {
+    wall_load_log_->row(sys_.time(), sys_.wall_impulse());
+    next_wall_load_row_ = next_multiple(case_.output.wall_load_interval, sys_.time(), dt);
+  }
   if (progress_->due())
     progress_->update(sys_.time(), sys_.step_count(),
                       fmt::format("CFD step {} | {} particles | {} sub-steps", last_step_, sys_.particles().size(),
@@ -643,6 +655,7 @@ int DemServer::run() {
     next_frame_ = next_multiple(case_.output.interval, sys_.time(), fluid_dt_);
     next_checkpoint_ = next_multiple(case_.output.checkpoint_interval, sys_.time(), fluid_dt_);
     next_outlet_row_ = next_multiple(case_.output.outlet_row_interval(), sys_.time(), fluid_dt_);
+    next_wall_load_row_ = next_multiple(case_.output.wall_load_interval, sys_.time(), fluid_dt_);
     for (;;) {
       const std::int64_t step = last_step_ + 1;
       std::vector<ReceivedMessage> m = receive_all(fmt::format("FIELDS of step {}", step));
@@ -708,6 +721,7 @@ int DemServer::run() {
   }
   write_frame();
   if (outlet_log_) outlet_log_->row(sys_.time(), sys_.outlet_totals());
+  if (wall_load_log_) wall_load_log_->row(sys_.time(), sys_.wall_impulse());
   write_checkpoint_now();
   progress_->finish(sys_.time(), sys_.step_count(), fmt::format("CFD step {}", last_step_));
   write_timing_summary();
