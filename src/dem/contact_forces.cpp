@@ -1,5 +1,6 @@
 #include "dem/contact_forces.hpp"
 
+#include "core/algorithms.hpp"
 #include "core/parallel_for.hpp"
 #include "dem/integrator.hpp"
 #include "dem/mesh_contact.hpp"
@@ -205,6 +206,11 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
 
 void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& ctx) {
   with_law<ParticleForces>(ctx.uniform_law, p, list, ctx);
+}
+
+Vec3 total_force(const Vec3* f, std::size_t n) {
+  return transform_reduce_index(
+      n, [=] WINNOW_HD(std::size_t i) { return f[i]; }, Vec3{}, [] WINNOW_HD(Vec3 a, Vec3 b) { return a + b; });
 }
 
 }  // namespace winnow

@@ -45,6 +45,9 @@ void compute_pair_forces(Particles& p, NeighborList& list, const ForceContext& c
 // reverse order), walls, gravity, hook;
 // then applies the second Verlet half kick if ctx.half_kick > 0.
 void sum_particle_forces(Particles& p, NeighborList& list, const ForceContext& ctx);
+// The sum of n forces (the walls' load, ForceContext::wall_force) in a
+// fixed order of chunks: the same on any thread count.
+Vec3 total_force(const Vec3* f, std::size_t n);
 
 // Geometry of a sphere-sphere contact seen from i (partner j), for the law.
 WINNOW_HD_INLINE ContactGeometry pair_geometry(Vec3 n, double overlap, Vec3 vi, Vec3 vj, Vec3 wi, Vec3 wj,

@@ -5,7 +5,6 @@
 #include <set>
 #include <stdexcept>
 
-#include "core/algorithms.hpp"
 #include "core/stage_timer.hpp"
 #include "dem/integrator.hpp"
 #include "dem/outlet_removal.hpp"
@@ -114,14 +113,7 @@ void DemSystem::keep_wall_load(bool on) {
   if (!on) wall_force_.release();
 }
 
-// In a fixed order of chunks (transform_reduce_index): the same sum on any
-// thread count.
-Vec3 DemSystem::total_wall_force() const {
-  const Vec3* f = wall_force_.data();
-  return transform_reduce_index(
-      particles_.size(), [=] WINNOW_HD(std::size_t i) { return f[i]; }, Vec3{},
-      [] WINNOW_HD(Vec3 a, Vec3 b) { return a + b; });
-}
+Vec3 DemSystem::total_wall_force() const { return total_force(wall_force_.data(), particles_.size()); }
 
 void DemSystem::step() {
   const double dt = settings_.time_step;
