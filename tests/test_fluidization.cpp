@@ -2,16 +2,20 @@
 // (periodic in x and y, so no wall friction carries any of its weight):
 // 1,280 beads of 1.2 mm and 1000 kg/m³ (the bubbling bed's) in air.
 //
-// * Above minimum fluidization (U = 0.7 m/s, about 2 U_mf) the time-averaged
-//   bed pressure drop equals the bed's buoyant weight per area,
-//   W/A = N m_p (1 − ρ_g/ρ_p) g / A, within 3%. Why 3 %: nothing else
-//   carries the weight (no side walls), so what is left is statistics. The
-//   signal oscillates (the small bed slugs: period about 0.12 s, standard
-//   deviation 12 Pa, 15 % of W/A), and 0.2-0.6 s holds about 3.3 periods:
-//   the mean's standard error, from batch means of 0.1 s (one period
-//   each), is about 2 % of W/A (printed). 3 % is 1.5 standard errors, as
-//   tight as this window allows; the standard error itself is asserted
-//   below 3 % so that a noisier run cannot pass by luck. (Measured: +1.2 %.)
+// * Above minimum fluidization (U = 0.7 m/s, about 2 U_mf) the bed's
+//   momentum balance: over a long window the beads' momentum does not
+//   change, so the bed pressure drop times the area plus what the walls
+//   carry (the floor: beads resting on it and slugs landing on it, about 2 %
+//   of the weight here; wall_load.csv) equals the buoyant weight
+//   W = N m_p (1 − ρ_g/ρ_p) g, within 3 %, over 0.5–1.5 s (after the
+//   start-up's first slugs). Why 3 %: the scheme's own momentum error at
+//   this grid, +1.9 % over 0.5–2 s, falling with the cell size (+3.0, +1.9,
+//   +0.6 % at 6, 3, 1.5 mm; docs/cfd.md, "Momentum bookkeeping"), plus about
+//   twice the window's standard error (0.4 %, from batch means of 0.1 s, one
+//   slugging period each; asserted below 3 % so a noisy run cannot pass by
+//   luck). The pressure drop alone against W (the check before) passed a
+//   bed driven sideways by a wrong pressure gradient and failed a right one:
+//   the floor's share and the error cancelled. (Measured: +1.9 %.)
 // * Below it the bed is a packed bed: from its pressure drops at 0.10 and
 //   0.20 m/s, ΔP = a U + b U² (Ergun's form), the velocity at which
 //   ΔP reaches W/A is the bed's minimum fluidization velocity; it lies within
@@ -23,7 +27,8 @@
 //   this bed's settled packing. Wen & Yu's constants are Ergun's for spheres
 //   at ε_mf ≈ 0.41 (1/ε³ = 14); U_mf ∝ ε³/(1 − ε) moves 9 % per 0.01 of ε.
 //   So 5 % holds the packing within about ±0.005 of that ε and the drag to
-//   5 %. (Measured: +0.4 %. The former 15 % let a third of the drag go.)
+//   5 %, for the points of one packing (see the test). (Measured: +0.5 %.
+//   The former 15 % let a third of the drag go.)
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -70,7 +75,7 @@ std::string bed_case(double inlet_velocity, const fs::path& dir, const std::stri
     << "[cfd.boundary.ymin]\ntype = \"periodic\"\n[cfd.boundary.ymax]\ntype = \"periodic\"\n"
     << "[cfd.boundary.zmin]\ntype = \"velocity_inlet\"\nvelocity = [0.0, 0.0, " << inlet_velocity << "]\n"
     << schedule << "[cfd.boundary.zmax]\ntype = \"pressure_outlet\"\npressure = 0.0\n"
-    << "[output]\ndirectory = \"" << (dir / "out").string() << "\"\ninterval = 0.1\n";
+    << "[output]\ndirectory = \"" << (dir / "out").string() << "\"\ninterval = 0.1\nwall_load_interval = 0.01\n";
   return s.str();
 }
 
@@ -94,7 +99,26 @@ fs::path run_folder(const std::string& name) {
   return fs::temp_directory_path() / ("winnow_fluidization_" + name + "_" + std::to_string(::getpid()));
 }
 
-std::vector<Monitor> run_bed(const std::string& case_text, double end_time, const std::string& name) {
+// wall_load.csv's rows: the walls' mean vertical force on the beads over
+// the interval ending at `time` (docs/case-file.md, "Wall load").
+struct WallRow {
+  double time, force_z;
+};
+
+std::vector<WallRow> read_wall_load(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  std::vector<WallRow> rows;
+  while (std::getline(in, line)) {
+    const std::size_t c3 = line.rfind(',');
+    rows.push_back({std::stod(line), std::stod(line.substr(c3 + 1))});
+  }
+  return rows;
+}
+
+std::vector<Monitor> run_bed(const std::string& case_text, double end_time, const std::string& name,
+                             std::vector<WallRow>* wall = nullptr) {
   const fs::path dir = run_folder(name);
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -115,6 +139,7 @@ std::vector<Monitor> run_bed(const std::string& case_text, double end_time, cons
     const std::size_t c1 = line.find(','), c2 = line.find(',', c1 + 1);
     rows.push_back({std::stod(line), std::stod(line.substr(c1 + 1)), std::stod(line.substr(c2 + 1))});
   }
+  if (wall) *wall = read_wall_load(dir / "out" / "wall_load.csv");
   fs::remove_all(dir);
   return rows;
 }
@@ -169,20 +194,41 @@ double wen_yu_minimum_fluidization() {
 
 TEST(Fluidization, PressureDropPlateausAtTheBedWeight) {
   const double w = weight_per_area();
-  const PressureDrop dp = mean_pressure_drop(0.7, 0.6, 0.2, "plateau", 4);  // batches of 0.1 s, about one period
-  std::printf("  U 0.7 m/s: mean bed pressure drop %.2f Pa over 0.2-0.6 s (standard error %.2f Pa); buoyant weight per "
-              "area %.2f Pa (%+.2f%%)\n",
-              dp.mean, dp.standard_error, w, 100.0 * (dp.mean / w - 1.0));
+  std::vector<WallRow> wall;
+  const double from = 0.5, to = 1.5;
+  const std::vector<Monitor> rows = run_bed(bed_case(0.7, run_folder("plateau")), to, "plateau", &wall);
+  // Batches of 0.1 s, about one period; the walls' load per area in each
+  // batch is added to its pressure drop: the momentum balance.
+  const int batches = 10;
+  const PressureDrop dp = window_mean(rows, from, to, batches);
+  std::vector<Monitor> with_walls = rows;
+  for (Monitor& m : with_walls) {
+    // The wall row covering this time (rows every 0.01 s, stamped at their interval's end).
+    const auto it = std::lower_bound(wall.begin(), wall.end(), m.time - 1e-12,
+                                     [](const WallRow& r, double t) { return r.time < t; });
+    if (it != wall.end()) m.pressure_drop += it->force_z / (kSide * kSide);
+  }
+  const PressureDrop balance = window_mean(with_walls, from, to, batches);
+  std::printf("  U 0.7 m/s over 0.5-1.5 s: mean bed pressure drop %.2f Pa (standard error %.2f), plus the walls' load "
+              "%.2f Pa (standard error %.2f); buoyant weight per area %.2f Pa (%+.2f%%)\n",
+              dp.mean, dp.standard_error, balance.mean, balance.standard_error, w, 100.0 * (balance.mean / w - 1.0));
   winnow::validation::ValidationTable("fluidization_plateau", {"velocity", "pressure_drop", "standard_error",
-                                                               "weight_per_area", "tolerance"})
-      .add({0.7, dp.mean, dp.standard_error, w, 0.03});
-  EXPECT_LT(dp.standard_error / w, 0.03) << "too noisy for the 3 % below to mean anything";
-  EXPECT_NEAR(dp.mean / w, 1.0, 0.03);
+                                                               "weight_per_area", "tolerance", "with_walls"})
+      .add({0.7, dp.mean, dp.standard_error, w, 0.03, balance.mean});
+  EXPECT_LT(balance.standard_error / w, 0.03) << "too noisy for the 3 % below to mean anything";
+  EXPECT_NEAR(balance.mean / w, 1.0, 0.03);
 }
 
 TEST(Fluidization, MinimumFluidizationVelocityMatchesWenYu) {
+  // Both points on one packing: poured and settled at 0.10 m/s, then the
+  // inlet steps to 0.20 m/s (a schedule). Two separate pours differ by up to
+  // 4 % at 0.20 m/s (seeds 5, 6 of the lattice: 40.3 and 42.1 Pa), which
+  // moves the fitted curvature b, and so U_mf, by 5 %: the fit would then
+  // measure which packings were drawn, not the drag law at one packing.
   const double u1 = 0.10, u2 = 0.20;
-  const PressureDrop p1 = mean_pressure_drop(u1, 0.35, 0.25, "fixed1"), p2 = mean_pressure_drop(u2, 0.35, 0.25, "fixed2");
+  const std::string schedule = "schedule = [[0.0, 0.1], [0.35, 0.1], [0.35, 0.2]]\n";
+  const std::vector<Monitor> rows = run_bed(bed_case(1.0, run_folder("fixed"), schedule), 0.6, "fixed");
+  const PressureDrop p1 = window_mean(rows, 0.25, 0.35, 8), p2 = window_mean(rows, 0.5, 0.6, 8);
   const double dp1 = p1.mean, dp2 = p2.mean;
   // dp = a u + b u^2 through both points; U_mf where it reaches W/A.
   const double b = (dp2 / u2 - dp1 / u1) / (u2 - u1), a = dp1 / u1 - b * u1;

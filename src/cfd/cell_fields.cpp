@@ -18,8 +18,9 @@ WINNOW_HD_INLINE std::size_t cell_face(const GridView& g, const int ijk[3], int 
 // (p_hi - p_lo) / gap at face fe of axis e of the cells ijk, or false at a
 // prescribed-velocity face.
 WINNOW_HD_INLINE bool face_gradient(const CellFieldInputs& in, const int ijk[3], int e, int fe, double& grad) {
-  if (fixed_face_boundary(in.g, in.bc, e, fe) >= 0) return false;
   const AxisView& a = in.g.ax[e];
+  if (a.periodic && fe == a.n) fe = 0;  // the last cell's upper face is the first one (between cells n - 1 and 0)
+  if (fixed_face_boundary(in.g, in.bc, e, fe) >= 0) return false;
   const int lo = lower_cell(a, fe), hi = upper_cell(a, fe);
   int c[3] = {ijk[0], ijk[1], ijk[2]};
   c[e] = lo;
@@ -28,6 +29,46 @@ WINNOW_HD_INLINE bool face_gradient(const CellFieldInputs& in, const int ijk[3],
   const double p_hi = hi >= 0 ? in.p[pack(in.g.cells, c)] : outlet_pressure(in.g, in.bc, boundary_of(e, 1), ijk);
   grad = (p_hi - p_lo) / gap(a, fe);
   return true;
+}
+
+// The particles' force on the gas over eps at a cell, component e, at the
+// gas velocity u (its implicit part at u): what that cell adds to a face's
+// pressure gradient in face_fields.cpp's weights.
+WINNOW_HD_INLINE double particle_force_over_eps(const CellFieldInputs& in, std::size_t k, int e, double u) {
+  const double s = e == 0 ? in.source[k].x : (e == 1 ? in.source[k].y : in.source[k].z);
+  const double us = e == 0 ? in.u_star[k].x : (e == 1 ? in.u_star[k].y : in.u_star[k].z);
+  return (s + in.beta[k] * (us - u)) / in.eps[k];
+}
+
+WINNOW_HD_INLINE std::size_t shifted(const CellFieldInputs& in, const int ijk[3], int e, int c_e) {
+  int c[3] = {ijk[0], ijk[1], ijk[2]};
+  c[e] = c_e;
+  return pack(in.g.cells, c);
+}
+
+// The same averaged over face fe's momentum CV (half widths), at the face's
+// gas velocity: the particles' part of that face's gradient.
+WINNOW_HD_INLINE double face_particle_force_over_eps(const CellFieldInputs& in, const int ijk[3], int e, int fe) {
+  const AxisView& a = in.g.ax[e];
+  if (a.periodic && fe == a.n) fe = 0;
+  const int lo = lower_cell(a, fe), hi = upper_cell(a, fe);
+  const double wl = lo >= 0 ? a.width[lo] : 0.0, wh = hi >= 0 ? a.width[hi] : 0.0;
+  int f[3] = {ijk[0], ijk[1], ijk[2]};
+  f[e] = fe;
+  const double uf = in.u[e][pack(in.g.faces[e], f)];
+  // face_fields.cpp: eps_f dp/dz = -beta_f u_f + src_f, beta_f = eps_f^2 <beta/eps^2>, src_f = eps_f <(s + beta u*)/eps>
+  double eps = 0.0, rb = 0.0, rs = 0.0;
+  for (int side = 0; side < 2; ++side) {
+    const int c = side ? hi : lo;
+    if (c < 0) continue;
+    const double w = (side ? wh : wl) / (wl + wh);
+    const std::size_t k = shifted(in, ijk, e, c);
+    const double ek = in.eps[k];
+    eps += w * ek;
+    rb += w * in.beta[k] / (ek * ek);
+    rs += w * particle_force_over_eps(in, k, e, 0.0);
+  }
+  return rs - eps * rb * uf;
 }
 
 // v - v is 0 for a finite v and NaN for an infinite or NaN one (on both back ends).
@@ -110,6 +151,23 @@ void pressure_gradient(const CellFieldInputs& in, Vec3* out) {
       else if (has_lo) g = lo;
       else if (has_hi) g = hi;
       else g = in.density * in.gravity[e];
+      // The faces' gradients carry their CVs' mean particle force over eps;
+      // the cell's particles feel their own cell's (docs/cfd.md, "Momentum
+      // bookkeeping"): the mean is replaced by the cell's value.
+      if (in.source && (has_lo || has_hi)) {
+        const double mean =
+            has_lo && has_hi ? 0.5 * (face_particle_force_over_eps(in, ijk, e, ijk[e]) +
+                                      face_particle_force_over_eps(in, ijk, e, ijk[e] + 1))
+                             : face_particle_force_over_eps(in, ijk, e, has_lo ? ijk[e] : ijk[e] + 1);
+        // The cell's interstitial velocity from the superficial one (the
+        // mean of its two faces' fluxes over their area, continuous across
+        // a jump of eps), not from the faces' interstitial ones.
+        const int a1 = (e + 1) % 3, a2 = (e + 2) % 3;
+        const double area = in.g.ax[a1].width[ijk[a1]] * in.g.ax[a2].width[ijk[a2]];
+        const double u_cell = 0.5 * (in.flux[e][cell_face(in.g, ijk, e, 0)] + in.flux[e][cell_face(in.g, ijk, e, 1)]) /
+                              (area * in.eps[c]);
+        g += particle_force_over_eps(in, c, e, u_cell) - mean;
+      }
       at(gp, e) = g;
     }
     out[c] = gp;

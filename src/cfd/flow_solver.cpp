@@ -433,13 +433,22 @@ std::vector<Mat3> FlowSolver::velocity_gradient() const {
 
 std::vector<Vec3> FlowSolver::pressure_gradient() const {
   DeviceArray<Vec3> out(grid_.cells());
-  winnow::cfd::pressure_gradient(make_cell_inputs(*mesh_, u_, flux_, p_, eps_, fluid_, settings_.time_step),
-                                 out.data());
+  winnow::cfd::pressure_gradient(coupling_inputs(), out.data());
   return out.to_host();
 }
 
+// The cell-field inputs with the particles' momentum (pressure_gradient's
+// particle part: cfd/cell_fields.hpp).
+CellFieldInputs FlowSolver::coupling_inputs() const {
+  CellFieldInputs ci = make_cell_inputs(*mesh_, u_, flux_, p_, eps_, fluid_, settings_.time_step);
+  ci.source = source_.data();
+  ci.beta = beta_.data();
+  ci.u_star = u_star_.data();
+  return ci;
+}
+
 void FlowSolver::coupling_fields(std::vector<Vec3>& u, std::vector<Mat3>& grad_u, std::vector<Vec3>& grad_p) const {
-  const CellFieldInputs ci = make_cell_inputs(*mesh_, u_, flux_, p_, eps_, fluid_, settings_.time_step);
+  const CellFieldInputs ci = coupling_inputs();
   const std::size_t n = grid_.cells();
   field_u_.resize(n);
   field_grad_u_.resize(n);

@@ -26,6 +26,7 @@ namespace winnow::cfd {
 class Mesh;
 class Stencil;
 class Preconditioner;
+struct CellFieldInputs;
 struct KrylovWorkspace;
 struct MomentumScratch;
 
@@ -97,6 +98,7 @@ class FlowSolver {
     bool bdf2 = false;  // BDF2 with a previous level to use
   };
   TimeLevels time_levels() const;
+  CellFieldInputs coupling_inputs() const;
   void explicit_fields(const TimeLevels& tl, const double* flux_ex[3]);
   void predict_momentum(StepStats& stats, const TimeLevels& tl);
   void project(StepStats& stats, const TimeLevels& tl);

@@ -118,3 +118,67 @@ TEST(CfdInput, StillGasStaysStill) {
     for (const Vec3& g : s.pressure_gradient()) EXPECT_LT(norm(g - f.density * f.gravity), 1e-9) << "outlet " << outlet;
   }
 }
+
+// The pressure gradient the particles feel along a periodic axis: the last
+// cell's upper face is the first one (it was taken as a boundary face at a
+// boundary pressure of 0, a lateral gradient of the size of the vertical one
+// in the last layer of cells, which drove a periodic fluidized bed sideways
+// at 1.6 m/s). 1-D flow up a column periodic in x and y, through a uniform
+// particle force: every cell has the same gradient, and none across.
+TEST(CfdInput, PressureGradientIsContinuousAcrossAPeriodicSeam) {
+  FluidProperties f;
+  f.gravity = {0.0, 0.0, -9.81};
+  const Grid grid{{0, 0.1, 0.2, 0.3}, {0, 0.1, 0.25, 0.3}, {0, 0.1, 0.2, 0.3}};
+  Boundaries b;
+  for (int k : {0, 1, 2, 3}) b[k].kind = BoundaryKind::periodic;
+  b[4].kind = BoundaryKind::velocity_inlet;
+  b[4].velocity = {0, 0, 0.1};
+  b[5].kind = BoundaryKind::pressure_outlet;
+  FlowSolver s(grid, b, f, SolverSettings{});
+  s.set_particle_momentum(std::vector<Vec3>(27, Vec3{0, 0, -50.0}), std::vector<double>(27, 0.0),
+                          std::vector<Vec3>(27, Vec3{}));
+  for (int i = 0; i < 50; ++i) s.step();
+  const std::vector<Vec3> gp = s.pressure_gradient();
+  for (std::size_t c = 0; c < gp.size(); ++c) {
+    EXPECT_LT(std::fabs(gp[c].x) + std::fabs(gp[c].y), 1e-9) << "cell " << c;
+    // dp/dz = rho g + source (eps = 1): the gas carries the particles' force
+    // (to the pressure solver's convergence, 1e-11 of it).
+    EXPECT_NEAR(gp[c].z, f.density * f.gravity.z - 50.0, 1e-8) << "cell " << c;
+  }
+}
+
+// A bed edge: eps = 0.45 with a particle force in the lower four of eight
+// cells, gas above, steady 1-D flow. Each face's gradient is its CV's mean
+// of source/eps (face_fields.cpp), so the faces' mean at the bed's top cell
+// is (3/4) of that cell's own and at the first gas cell (1/4) of it; the
+// particles must feel their own cell's, rho g + source/eps, or the gas gets
+// more momentum from them than they gave (docs/cfd.md, "Momentum
+// bookkeeping"). Steady and without shear the face equation holds up to the
+// gas's inertia where its interstitial speed changes at the edge, rho
+// (u_bed^2 - u_gas^2) / (2 h) = 0.024 Pa/m at 0.01 m/s: the tolerance, 0.05
+// Pa/m, is twice that; the faces' plain mean was off by 1,111 Pa/m there.
+TEST(CfdInput, ParticlesFeelTheirOwnCellsGradientAtABedEdge) {
+  FluidProperties f;
+  f.gravity = {0.0, 0.0, -9.81};
+  std::vector<double> z;
+  for (int k = 0; k <= 8; ++k) z.push_back(0.01 * k);
+  const Grid grid{{0, 0.01}, {0, 0.01}, z};
+  Boundaries b;
+  b[4].kind = BoundaryKind::velocity_inlet;
+  b[4].velocity = {0, 0, 0.01};
+  b[5].kind = BoundaryKind::pressure_outlet;
+  for (int k : {0, 1, 2, 3}) b[k].kind = BoundaryKind::free_slip;
+  FlowSolver s(grid, b, f, SolverSettings{});
+  std::vector<double> eps(8, 1.0);
+  std::vector<Vec3> source(8, Vec3{});
+  for (int k = 0; k < 4; ++k) {
+    eps[std::size_t(k)] = 0.45;
+    source[std::size_t(k)] = {0, 0, -2000.0};
+  }
+  s.set_void_fraction(eps);
+  s.set_particle_momentum(source, std::vector<double>(8, 0.0), std::vector<Vec3>(8, Vec3{}));
+  for (int i = 0; i < 200; ++i) s.step();
+  const std::vector<Vec3> gp = s.pressure_gradient();
+  for (std::size_t k = 0; k < 8; ++k)
+    EXPECT_NEAR(gp[k].z, f.density * f.gravity.z + source[k].z / eps[k], 0.05) << "cell " << k;
+}
