@@ -174,9 +174,17 @@ PressureDrop window_mean(const std::vector<Monitor>& rows, double from, double t
   return r;
 }
 
-PressureDrop mean_pressure_drop(double u, double end_time, double average_from, const std::string& name,
-                                int batches = 8) {
-  return window_mean(run_bed(bed_case(u, run_folder(name)), end_time, name), average_from, end_time, batches);
+// The momentum balance's mean over [from, to]: each monitor row's pressure
+// drop plus the walls' load per area over the wall_load.csv interval that
+// holds it (rows every 0.01 s, stamped at their interval's end).
+PressureDrop balance_mean(std::vector<Monitor> rows, const std::vector<WallRow>& wall, double from, double to,
+                          int batches) {
+  for (Monitor& m : rows) {
+    const auto it = std::lower_bound(wall.begin(), wall.end(), m.time - 1e-12,
+                                     [](const WallRow& r, double t) { return r.time < t; });
+    if (it != wall.end()) m.pressure_drop += it->force_z / (kSide * kSide);
+  }
+  return window_mean(rows, from, to, batches);
 }
 
 double weight_per_area() {
@@ -201,14 +209,7 @@ TEST(Fluidization, PressureDropPlateausAtTheBedWeight) {
   // batch is added to its pressure drop: the momentum balance.
   const int batches = 10;
   const PressureDrop dp = window_mean(rows, from, to, batches);
-  std::vector<Monitor> with_walls = rows;
-  for (Monitor& m : with_walls) {
-    // The wall row covering this time (rows every 0.01 s, stamped at their interval's end).
-    const auto it = std::lower_bound(wall.begin(), wall.end(), m.time - 1e-12,
-                                     [](const WallRow& r, double t) { return r.time < t; });
-    if (it != wall.end()) m.pressure_drop += it->force_z / (kSide * kSide);
-  }
-  const PressureDrop balance = window_mean(with_walls, from, to, batches);
+  const PressureDrop balance = balance_mean(rows, wall, from, to, batches);
   std::printf("  U 0.7 m/s over 0.5-1.5 s: mean bed pressure drop %.2f Pa (standard error %.2f), plus the walls' load "
               "%.2f Pa (standard error %.2f); buoyant weight per area %.2f Pa (%+.2f%%)\n",
               dp.mean, dp.standard_error, balance.mean, balance.standard_error, w, 100.0 * (balance.mean / w - 1.0));
@@ -250,35 +251,40 @@ TEST(Fluidization, MinimumFluidizationVelocityMatchesWenYu) {
 // 0.05 to 0.9 m/s from the same loose packing (packed velocities over 0.35
 // s, averaged from 0.25 s; fluidized ones over 0.6 s, from 0.2 s). Asserted:
 // the packed branch's pressure drop rises with the velocity and stays below
-// the bed weight, and the mean of the pressure drops from 1.5 U_mf (Wen &
-// Yu) up is the bed weight within 3 %: each has a standard error of about
+// the bed weight, and the mean of the momentum balances (pressure drop plus
+// the walls' load, as the short test's) from 1.5 U_mf (Wen & Yu) up is the
+// bed weight within 3 %: each has a standard error of about
 // 2 % (see the top), their mean of four about 1 %, so 3 % is three of them.
 TEST(Fluidization, CurveRisesToThePlateauLongVersion) {
   if (winnow::validation::ValidationTable::folder().empty())
     GTEST_SKIP() << "the long version: run by scripts/validate (WINNOW_VALIDATION_OUT)";
   const double w = weight_per_area(), umf = wen_yu_minimum_fluidization();
   winnow::validation::ValidationTable t("fluidization_curve", {"velocity", "pressure_drop", "standard_error",
-                                                               "bed_height", "weight_per_area", "wen_yu_u_mf"});
+                                                               "bed_height", "weight_per_area", "wen_yu_u_mf",
+                                                               "with_walls"});
   double last_packed = 0.0, plateau = 0.0;
   int plateau_points = 0;
   for (double u : {0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.6, 0.7, 0.8, 0.9}) {
     const bool packed = u < umf;
-    const PressureDrop dp = packed ? mean_pressure_drop(u, 0.35, 0.25, "curve")
-                                   : mean_pressure_drop(u, 0.6, 0.2, "curve", 4);
-    std::printf("  U %.2f m/s: %.2f Pa (standard error %.2f), bed height %.2f mm\n", u, dp.mean,
-                dp.standard_error, 1e3 * dp.bed_height);
-    t.add({u, dp.mean, dp.standard_error, dp.bed_height, w, umf});
+    std::vector<WallRow> wall;
+    const double end = packed ? 0.35 : 0.6, from = packed ? 0.25 : 0.2;
+    const int batches = packed ? 8 : 4;
+    const std::vector<Monitor> rows = run_bed(bed_case(u, run_folder("curve")), end, "curve", &wall);
+    const PressureDrop dp = window_mean(rows, from, end, batches), both = balance_mean(rows, wall, from, end, batches);
+    std::printf("  U %.2f m/s: %.2f Pa (standard error %.2f), with the walls' load %.2f Pa, bed height %.2f mm\n", u,
+                dp.mean, dp.standard_error, both.mean, 1e3 * dp.bed_height);
+    t.add({u, dp.mean, dp.standard_error, dp.bed_height, w, umf, both.mean});
     if (packed) {
       EXPECT_GT(dp.mean, last_packed) << u << " m/s";
       EXPECT_LT(dp.mean, w) << u << " m/s";
       last_packed = dp.mean;
     } else if (u >= 1.5 * umf) {
-      plateau += dp.mean / w;
+      plateau += both.mean / w;
       ++plateau_points;
     }
   }
   ASSERT_EQ(plateau_points, 4);
-  EXPECT_NEAR(plateau / plateau_points, 1.0, 0.03);
+  EXPECT_NEAR(plateau / plateau_points, 1.0, 0.03);  // the momentum balance, as the short test's
 }
 
 // The falling branch, run by scripts/validate and skipped otherwise: one run
@@ -289,7 +295,7 @@ TEST(Fluidization, CurveRisesToThePlateauLongVersion) {
 // branch's); packed ones held 0.2 s and averaged over their last 0.1 s
 // (eight batches: the packed bed is steady once the gas has followed the
 // step, within a few ms). Asserted, as for the rising branch: the mean of
-// the pressure drops from 1.5 U_mf (Wen & Yu) up is the bed weight within 3 %
+// the momentum balances from 1.5 U_mf (Wen & Yu) up is the bed weight within 3 %
 // (statistics, see the top), and the packed branch rises with the velocity
 // and stays below the bed weight. Reported, not asserted: the U_mf of the
 // defluidized packing (the Ergun-form fit through 0.10 and 0.20 m/s, as the
@@ -315,21 +321,26 @@ TEST(Fluidization, FallingBranchLongVersion) {
   }
   schedule << "]\n";
   const double end = t + holds.back().duration;
-  const std::vector<Monitor> rows = run_bed(bed_case(1.0, run_folder("falling"), schedule.str()), end, "falling");
-  winnow::validation::ValidationTable table("fluidization_falling", {"velocity", "pressure_drop", "standard_error",
-                                                                      "bed_height", "weight_per_area", "wen_yu_u_mf"});
+  std::vector<WallRow> wall;
+  const std::vector<Monitor> rows =
+      run_bed(bed_case(1.0, run_folder("falling"), schedule.str()), end, "falling", &wall);
+  winnow::validation::ValidationTable table("fluidization_falling",
+                                            {"velocity", "pressure_drop", "standard_error", "bed_height",
+                                             "weight_per_area", "wen_yu_u_mf", "with_walls"});
   double start = 0.0, plateau = 0.0, last_packed = INFINITY, dp1 = NAN, dp2 = NAN;
   int plateau_points = 0;
   for (const Hold& h : holds) {
     const bool packed = h.duration < 0.5;
     const double end_of_hold = start + h.duration;
-    const PressureDrop dp = window_mean(rows, end_of_hold - (packed ? 0.1 : 0.4), end_of_hold, packed ? 8 : 4);
+    const double from = end_of_hold - (packed ? 0.1 : 0.4);
+    const PressureDrop dp = window_mean(rows, from, end_of_hold, packed ? 8 : 4),
+                       both = balance_mean(rows, wall, from, end_of_hold, packed ? 8 : 4);
     start = end_of_hold;
     std::printf("  falling, U %.2f m/s: %.2f Pa (standard error %.2f), bed height %.2f mm\n", h.velocity, dp.mean,
                 dp.standard_error, 1e3 * dp.bed_height);
-    table.add({h.velocity, dp.mean, dp.standard_error, dp.bed_height, w, umf});
+    table.add({h.velocity, dp.mean, dp.standard_error, dp.bed_height, w, umf, both.mean});
     if (h.velocity >= 1.5 * umf) {
-      plateau += dp.mean / w;
+      plateau += both.mean / w;
       ++plateau_points;
     }
     if (packed) {

@@ -29,20 +29,21 @@ def page(ctx, plt):
     curve = read_table(data, "fluidization_curve")
     w, wen_yu = curve[0]["weight_per_area"], curve[0]["wen_yu_u_mf"]
     checks = [
-        Check("plateau at 0.7 m/s (0.2–0.6 s): pressure drop over buoyant weight per area", plateau["pressure_drop"] / w,
-              1.0, plateau["tolerance"], reference_name="(bed weight)"),
+        Check("plateau at 0.7 m/s (0.5–1.5 s): pressure drop plus the walls' load, over buoyant weight per area",
+              plateau["with_walls"] / w, 1.0, plateau["tolerance"], reference_name="(bed weight)"),
         Check("minimum fluidization velocity from the packed bed's Ergun-form fit, m/s", umf["u_mf"], umf["wen_yu"],
               umf["tolerance"], reference_name="(Wen & Yu)"),
     ]
     high = [r for r in curve if r["velocity"] >= 1.5 * wen_yu]
-    checks.append(Check(f"curve: mean pressure drop from 1.5 U_mf up ({len(high)} velocities) over the bed weight",
-                        sum(r["pressure_drop"] for r in high) / (len(high) * w), 1.0, 0.03,
+    checks.append(Check(f"curve: mean pressure drop plus the walls' load from 1.5 U_mf up ({len(high)} velocities) "
+                        "over the bed weight", sum(r["with_walls"] for r in high) / (len(high) * w), 1.0, 0.03,
                         reference_name="(bed weight)"))
     falling = read_table(data, "fluidization_falling")
     falling_umf = read_table(data, "fluidization_falling_umf")[0]["u_mf"]
     high_falling = [r for r in falling if r["velocity"] >= 1.5 * wen_yu]
-    checks.append(Check(f"falling branch: mean pressure drop from 1.5 U_mf up ({len(high_falling)} velocities) over "
-                        "the bed weight", sum(r["pressure_drop"] for r in high_falling) / (len(high_falling) * w), 1.0,
+    checks.append(Check(f"falling branch: mean pressure drop plus the walls' load from 1.5 U_mf up "
+                        f"({len(high_falling)} velocities) over the bed weight",
+                        sum(r["with_walls"] for r in high_falling) / (len(high_falling) * w), 1.0,
                         0.03, reference_name="(bed weight)"))
     volume = N * math.pi / 6 * D ** 3
     packed = [r for r in curve if r["velocity"] < wen_yu]
@@ -115,14 +116,18 @@ entering through the floor, Gidaspow's drag, 4 × 4 × 20 cells, run through
 `winnow run` (both processes, the socket, the built-in CFD). Each velocity
 starts from the same loose lattice.
 
-* **Plateau.** Above minimum fluidization the time-averaged bed pressure
-  drop must equal the buoyant weight per area, W/A = N m_p (1 − ρ_g/ρ_p) g /
-  A. The signal oscillates (the small bed slugs, period about 0.12 s,
-  standard deviation about 15 % of W/A), so the tolerance comes from
-  statistics: 0.2–0.6 s holds about 3.3 periods and the mean's standard
-  error is about 2 % of W/A; 3 % is 1.5 standard errors for the single
-  velocity of the short test, three for the mean of the curve's four
-  velocities from 1.5 U_mf up.
+* **Plateau: the momentum balance.** Above minimum fluidization the beads'
+  buoyant weight, W/A = N m_p (1 − ρ_g/ρ_p) g / A per area, is carried by
+  the gas (the time-averaged bed pressure drop) and by the walls (beads
+  resting on the floor and slugs landing on it, about 2 % of W here; the
+  DEM's exact `wall_load.csv`): their sum must equal W/A. The pressure drop
+  alone against W/A, as this page checked before 2026-12-24, passed a bed
+  that a wrong pressure gradient at the periodic seam drove sideways at 1.6
+  m/s (docs/cfd.md, "Momentum bookkeeping"). Tolerance 3 %: the scheme's own
+  momentum error at this grid (+1.9 %, falling with the cell size) and the
+  statistics (the short test's 0.5–1.5 s: standard error 0.4 %; the curve's
+  0.2–0.6 s windows: about 1 % each, which take in the start-up's first
+  slugs).
 * **Minimum fluidization.** Below it the bed is packed; from its pressure
   drops at 0.10 and 0.20 m/s, ΔP = aU + bU² (Ergun's form), the velocity at
   which ΔP reaches W/A is compared with Wen & Yu (1966), Re_mf = √(33.7² +
