@@ -80,13 +80,18 @@ def hysteresis_words(falling, up, wen_yu):
         looser = f["bed_height"] > r["bed_height"]
         return (f"{'higher' if looser else 'lower'} ({1e3 * f['bed_height']:.2f} against {1e3 * r['bed_height']:.2f} "
                 f"mm), its pressure drop {'lower' if f['pressure_drop'] < r['pressure_drop'] else 'higher'}")
+    as_experiments = near["bed_height"] > near_r["bed_height"] and near["pressure_drop"] < near_r["pressure_drop"]
+    experiments = ("as experiments show (the defluidized bed looser, the falling curve below the rising one: "
+                   "Kunii & Levenspiel 1991, ch. 3)" if as_experiments else
+                   "unlike experiments, where the defluidized bed is the looser and the falling curve lies below the "
+                   "rising one (Kunii & Levenspiel 1991, ch. 3): this narrow column slugs, and the bed comes out of "
+                   "the slugging denser than the poured lattice (likely shaken by the slugs' landings, as a tapped "
+                   "packing densifies)")
     return (f"Just below minimum fluidization ({near['velocity']:.2f} m/s) the bed the gas leaves is "
-            f"{compare(near, near_r)} than the poured one's, as experiments show (the defluidized bed looser, the "
-            f"falling curve below the rising one: Kunii & Levenspiel 1991, ch. 3). As the gas is withdrawn further "
-            f"it settles: at {slow['velocity']:.2f} m/s it is {compare(slow, slow_r)}. These beads (friction 0.1, "
-            "restitution 0.9) creep into a denser packing as the gas stops carrying them, denser than the dropped "
-            "lattice gave. The voidages come from the monitored bed height, which a layer of half a diameter moves "
-            "by 0.015.")
+            f"{compare(near, near_r)} than the poured one's, {experiments}. As the gas is withdrawn further: at "
+            f"{slow['velocity']:.2f} m/s it is {compare(slow, slow_r)}. These beads (friction 0.1, restitution "
+            "0.9) creep into a denser packing as the gas stops carrying them. The voidages come from the monitored "
+            "bed height, which a layer of half a diameter moves by 0.015.")
 
 
 def falling_section(rising, falling, falling_umf, rising_umf, wen_yu, w):
