@@ -187,9 +187,10 @@ bool DemSystem::insert_due_particles() {
     added.append(batch);
   }
   if (added.size() == 0) return false;
+  const std::size_t n_old = particles_.size();
   particles_.append(added);
   wall_contacts_.grow(particles_.size());
-  list_.rebuild(particles_, wall_contacts_);
+  list_.append_particles(particles_, wall_contacts_, n_old);  // a build only if many come at once
   return true;
 }
 

@@ -1,5 +1,6 @@
 #include "dem/neighbor_list.hpp"
 
+#include <algorithm>
 #include <cfloat>
 #include <chrono>
 #include <cmath>
@@ -263,6 +264,29 @@ struct LevelGrid {
         coarser_level<Periodic>(dense(b), lo, hi, nb, xi, ri, visit);
       else
         coarser_level<Periodic>(hashed(b), lo, hi, nb, xi, ri, visit);
+    }
+  }
+};
+
+// The pairs the spheres appended at [n_old, n) form (append_particles): an
+// old sphere i, at its position at the last build, with every newcomer; a
+// newcomer with the newcomers after it. The same rounding-exact test as
+// LevelGrid::scan, row particle first.
+struct AppendedPairs {
+  const Vec3* at_build;  // the old spheres' positions at the last build
+  const Vec3* pos;
+  const double* radius;
+  int n_old, n;
+  double skin;
+  PeriodicBox box;
+  template <class Visit>
+  WINNOW_HD_INLINE void of(int i, Visit&& visit) const {
+    const Vec3 xi = i < n_old ? at_build[i] : pos[i];
+    const double ri = radius[i];
+    for (int j = i < n_old ? n_old : i + 1; j < n; ++j) {
+      const double cut = ri + radius[j] + skin;
+      const Vec3 d = box.minimum_image(xi - pos[j]);
+      if (exact_norm2(d) < exact_mul(cut, cut)) visit(j);
     }
   }
 };
@@ -628,10 +652,7 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
   // at a gap only if it touched); the partners' slots start at zero, so a
   // pair the next force pass finds apart, and leaves alone, adds nothing.
   touching.resize(m);
-  force_on_j.resize(m);
-  torque_on_j.resize(m);
-  force_on_j.fill_zero();
-  torque_on_j.fill_zero();
+  reset_shares(m);
   pos_at_build = p.pos;
   moved_.clear();
   built_ = true;
@@ -668,10 +689,7 @@ void NeighborList::drop_particles(Particles& p, WallContacts& walls, const std::
   p.truncate(n_keep);
   walls.permute(order, n_keep, p, skin_);
   const std::size_t m = partner.size();
-  force_on_j.resize(m);
-  torque_on_j.resize(m);
-  force_on_j.fill_zero();
-  torque_on_j.fill_zero();
+  reset_shares(m);
   ++compactions_;
   device_synchronize("neighbour-list compaction");
 }
@@ -723,11 +741,7 @@ void NeighborList::compact_rows(const DeviceArray<int>& order, const DeviceArray
       ++q;
     }
   });
-  row_start.swap(rows);
-  partner.swap(new_partner);
-  shear.swap(new_shear);
-  rolling_spring.swap(new_rolling);
-  touching.swap(new_touching);
+  take_rows(rows, new_partner, new_shear, new_rolling, new_touching);
 }
 
 // The reverse order (pairs grouped by partner, in pair order) of the
@@ -762,6 +776,156 @@ void NeighborList::compact_reverse(const DeviceArray<int>& order, const DeviceAr
   });
   reverse_pair.swap(new_pair);
   reverse_start.swap(new_start);
+}
+
+void NeighborList::append_particles(Particles& p, WallContacts& walls, std::size_t n_old) {
+  const std::size_t n = p.size();
+  if (n < n_old) throw std::invalid_argument("append_particles: fewer particles than before the append");
+  const bool listed = built_ && n_old > 0 && pos_at_build.size() == n_old && row_start.size() == n_old + 1;
+  if (listed && n == n_old) return;
+  const std::size_t added = n - n_old;
+  if (!listed || added > kMaxAppended) return rebuild(p, walls);
+  const double* radius = p.radius.data() + n_old;
+  const double r_new = transform_reduce_index(
+      added, [=] WINNOW_HD(std::size_t k) { return radius[k]; }, 0.0, MaxOp{});
+  if (2.0 * r_new + skin_ > bin_size()) return rebuild(p, walls);
+  const auto t0 = std::chrono::steady_clock::now();
+  force_on_j.release();  // rebuilt as zero below, as after a build
+  torque_on_j.release();
+  DeviceArray<int> moved, appended;
+  append_rows(p, n_old, moved, appended);
+  append_reverse(n, n_old, moved, appended);
+  const std::size_t m = partner.size();
+  reset_shares(m);
+  // The newcomers' build positions are where they are; geometric growth,
+  // as the particles' own arrays grow (DeviceArray::append).
+  if (n > pos_at_build.capacity()) pos_at_build.reserve(std::max(n, pos_at_build.capacity() * 3 / 2));
+  pos_at_build.resize(n);
+  copy_device_to_device(pos_at_build.data() + n_old, p.pos.data() + n_old, added * sizeof(Vec3));
+  ++appends_;
+  device_synchronize("neighbour-list append");
+  build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The rows with the newcomers' pairs: an old row keeps its pairs (partner,
+// springs, touching flag) and gains its pairs with newcomers at its end; a
+// newcomer's row holds its pairs with later newcomers. moved[k]: the new
+// index of old pair k; appended[i]: the pairs row i gained (at its end).
+void NeighborList::append_rows(const Particles& p, std::size_t n_old, DeviceArray<int>& moved,
+                               DeviceArray<int>& appended) {
+  const std::size_t n = p.size();
+  const AppendedPairs pairs{pos_at_build.data(), p.pos.data(), p.radius.data(), int(n_old), int(n), skin_, box_};
+  const int* old_rows = row_start.data();
+  DeviceArray<int> counts(n), rows(n + 1);
+  appended.resize(n);
+  int* cnt = counts.data();
+  int* app = appended.data();
+  parallel_for(n, [=] WINNOW_HD(std::size_t i) {
+    int c = 0;
+    pairs.of(int(i), [&](int) { ++c; });
+    app[i] = c;
+    cnt[i] = c + (i < n_old ? old_rows[i + 1] - old_rows[i] : 0);
+  });
+  check_pair_count(p, transform_reduce_index(
+                          n, [=] WINNOW_HD(std::size_t i) { return std::int64_t(cnt[i]); }, std::int64_t(0),
+                          SumOp{}));
+  const int total = exclusive_scan(counts.data(), rows.data(), n);
+  copy_host_to_device(rows.data() + n, &total, sizeof(int));
+  const std::size_t m = std::size_t(total);
+  const bool rolling = !rolling_spring.empty();
+  DeviceArray<int> new_partner(m);
+  DeviceArray<Vec3> new_shear(m), new_rolling(rolling ? m : 0);
+  DeviceArray<std::uint8_t> new_touching(m);
+  moved.resize(partner.size());
+  int* np = new_partner.data();
+  Vec3* ns = new_shear.data();
+  Vec3* nr = rolling ? new_rolling.data() : nullptr;
+  std::uint8_t* nt = new_touching.data();
+  int* mv = moved.data();
+  const int* old_part = partner.data();
+  const Vec3* os = shear.data();
+  const Vec3* orl = rolling ? rolling_spring.data() : nullptr;
+  const std::uint8_t* ot = touching.data();
+  const int* nrow = rows.data();
+  parallel_for(n, [=] WINNOW_HD(std::size_t i) {
+    int q = nrow[i];
+    if (i < n_old)
+      for (int k = old_rows[i]; k < old_rows[i + 1]; ++k, ++q) {
+        np[q] = old_part[k];
+        ns[q] = os[k];
+        if (nr) nr[q] = orl[k];
+        nt[q] = ot[k];
+        mv[k] = q;
+      }
+    // New pairs were apart (insertion places spheres clear of the others).
+    pairs.of(int(i), [&](int j) {
+      np[q] = j;
+      ns[q] = Vec3{};
+      if (nr) nr[q] = Vec3{};
+      nt[q] = 0;
+      ++q;
+    });
+  });
+  take_rows(rows, new_partner, new_shear, new_rolling, new_touching);
+}
+
+// The reverse view after an append without a sort of all pairs: the old
+// partners' groups keep their starts (every new pair's partner is a
+// newcomer, behind them) with their pairs renumbered; the newcomers' groups
+// follow, from a stable sort of the appended pairs alone (the tails of the
+// rows, in pair order) by partner.
+void NeighborList::append_reverse(std::size_t n, std::size_t n_old, const DeviceArray<int>& moved,
+                                  const DeviceArray<int>& appended) {
+  const std::size_t m_old = reverse_pair.size(), m = partner.size(), added = n - n_old;
+  DeviceArray<int> new_pair(m), new_start(n + 1), offset(n);
+  int* rp = new_pair.data();
+  int* start = new_start.data();
+  const int* mv = moved.data();
+  const int* old_pair = reverse_pair.data();
+  const int* old_start = reverse_start.data();
+  parallel_for(m_old, [=] WINNOW_HD(std::size_t q) { rp[q] = mv[old_pair[q]]; });
+  parallel_for(n_old + 1, [=] WINNOW_HD(std::size_t a) { start[a] = old_start[a]; });
+  const std::size_t m_app = std::size_t(exclusive_scan(appended.data(), offset.data(), n));
+  if (m_old + m_app != m) throw std::logic_error("neighbour-list append: the pair counts disagree");
+  DeviceArray<int> keys(m_app), tail_start(added + 1);
+  int* key = keys.data();
+  int* tail = rp + m_old;
+  const int* off = offset.data();
+  const int* app = appended.data();
+  const int* rows = row_start.data();
+  const int* part = partner.data();
+  const int first_new = int(n_old);
+  parallel_for(n, [=] WINNOW_HD(std::size_t i) {
+    const int end = rows[i + 1];
+    int t = off[i];
+    for (int q = end - app[i]; q < end; ++q, ++t) {
+      key[t] = part[q] - first_new;
+      tail[t] = q;
+    }
+  });
+  if (m_app > 0) stable_sort_by_key(keys.data(), tail, m_app);
+  lower_bound_of_each(keys.data(), m_app, int(added + 1), tail_start.data());
+  const int* ts = tail_start.data();
+  const int m0 = int(m_old);
+  parallel_for(added, [=] WINNOW_HD(std::size_t k) { start[first_new + 1 + k] = m0 + ts[k + 1]; });
+  reverse_pair.swap(new_pair);
+  reverse_start.swap(new_start);
+}
+
+void NeighborList::take_rows(DeviceArray<int>& rows, DeviceArray<int>& partners, DeviceArray<Vec3>& springs,
+                             DeviceArray<Vec3>& rolling, DeviceArray<std::uint8_t>& touching_flags) {
+  row_start.swap(rows);
+  partner.swap(partners);
+  shear.swap(springs);
+  rolling_spring.swap(rolling);
+  touching.swap(touching_flags);
+}
+
+void NeighborList::reset_shares(std::size_t m) {
+  force_on_j.resize(m);
+  torque_on_j.resize(m);
+  force_on_j.fill_zero();
+  torque_on_j.fill_zero();
 }
 
 void NeighborList::release_build_scratch() {
@@ -824,10 +988,7 @@ void NeighborList::restore(const NeighborListState& s, std::size_t n) {
   // The partners' force slots are not saved: each step's pair pass writes
   // those of the touching pairs before anything reads them, and the others
   // are zero (compute_pair_forces zeroes a slot when its contact ends).
-  force_on_j.resize(m);
-  torque_on_j.resize(m);
-  force_on_j.fill_zero();
-  torque_on_j.fill_zero();
+  reset_shares(m);
   moved_.clear();
   built_ = true;
 }

@@ -95,6 +95,26 @@ class NeighborList {
   // the first build it builds.
   void drop_particles(Particles& p, WallContacts& walls, const std::uint8_t* remove, std::size_t removed);
 
+  // Lists the particles appended at the end, [n_old, p.size()), without a
+  // new search of the others: each new sphere is tested against every
+  // listed one at its position at the last build (pos_at_build) and the
+  // other new ones where they are, the pairs within r_i + r_j + skin join
+  // the row of the lower index, and the new spheres' positions become their
+  // own build positions. The list stays exact in the sense the rebuild test
+  // needs (every pair within the cutoff at the two spheres' build positions
+  // is listed; the others cannot touch before one of them has moved half
+  // the skin), springs and touching flags of listed pairs stay where they
+  // were, and the particles keep their order (the newcomers at the end, off
+  // the cell order until the next rebuild re-sorts them). A feed that adds
+  // a few spheres every few steps so costs a pass over the particles and
+  // one over the pairs, not a build. It builds instead when there is no
+  // list yet, when more than kMaxAppended spheres come at once (the pass
+  // costs n_old x their number), or when a newcomer is larger than the
+  // coarsest level holds (the levels and the periodic-box check follow the
+  // largest sphere).
+  static constexpr std::size_t kMaxAppended = 32;
+  void append_particles(Particles& p, WallContacts& walls, std::size_t n_old);
+
   // Copies the list as built (for checkpoints) and puts such a copy back;
   // the fields are dem/neighbor_list_fields.hpp's table.
   NeighborListState save() const;
@@ -106,6 +126,7 @@ class NeighborList {
   std::size_t pair_count() const { return partner.size(); }
   long rebuild_count() const { return rebuilds_; }
   long compaction_count() const { return compactions_; }
+  long append_count() const { return appends_; }
   // Cell side of the coarsest level (largest diameter + skin).
   double bin_size() const { return levels_.count ? levels_.cell[levels_.count - 1] : 0.0; }
   // The levels of the last build (count 0 before the first).
@@ -136,7 +157,9 @@ class NeighborList {
   // scattered stores cost a fifth of the pair kernel (docs/performance.md,
   // 2026-12-24).
   // Not saved: rebuilt as zero (48 bytes a pair, a fifth of a packed bed's
-  // memory, freed while the list is built).
+  // memory, freed while the list is built). Force and torque interleaved in
+  // one array made the per-particle pass slower, not faster
+  // (docs/performance.md, 2026-12-24, the cyclone entry).
   DeviceArray<Vec3> force_on_j, torque_on_j;
   // 1 while the pair touches (a cohesive pair: while its contact holds),
   // carried over rebuilds with the springs; the force_on_j/torque_on_j
@@ -161,6 +184,9 @@ class NeighborList {
   void compact_rows(const DeviceArray<int>& order, const DeviceArray<int>& kept_before,
                     const std::uint8_t* remove, std::size_t n_keep, DeviceArray<int>& source);
   void compact_reverse(const DeviceArray<int>& order, const DeviceArray<int>& source, std::size_t n_keep);
+  void append_rows(const Particles& p, std::size_t n_old, DeviceArray<int>& moved, DeviceArray<int>& appended);
+  void append_reverse(std::size_t n, std::size_t n_old, const DeviceArray<int>& moved,
+                      const DeviceArray<int>& appended);
 
  private:
   double skin_;
@@ -168,7 +194,7 @@ class NeighborList {
   int max_levels_;
   bool rolling_springs_;
   bool built_ = false;
-  long rebuilds_ = 0, compactions_ = 0;
+  long rebuilds_ = 0, compactions_ = 0, appends_ = 0;
   double build_seconds_ = 0.0;
   NeighborLevels levels_;
   mutable DeviceFlag moved_;  // some particle moved past half the skin since the build
@@ -191,6 +217,10 @@ class NeighborList {
   // only: freed at its end (about 24 bytes a sphere between builds; the
   // allocators reuse the memory, core/device_memory's pool on a GPU).
   void release_build_scratch();
+  void reset_shares(std::size_t m);  // m pairs' shares, zero
+  // Puts new rows in place (compaction, append): the arguments get the old ones.
+  void take_rows(DeviceArray<int>& rows, DeviceArray<int>& partners, DeviceArray<Vec3>& springs,
+                 DeviceArray<Vec3>& rolling, DeviceArray<std::uint8_t>& touching_flags);
 };
 
 }  // namespace winnow
