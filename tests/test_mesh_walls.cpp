@@ -102,11 +102,15 @@ TEST(MeshWalls, NormalImpactAnywhereOnTheMeshMatchesThePlane) {
 }
 
 // A sphere finds its mesh cell by a dense index where the grid fits the
-// budget (4 Mi cells) and by a binary search of the listed cells otherwise:
-// both must give the plane's impact on a face. The two meshes are flat
-// triangles in z = 0, whose closest point to the centre is its projection
-// up to round-off, so the force histories agree with the plane's to 1e-9 of
-// the peak (a wrong cell would miss the contact, or find it late, by far more).
+// budget and by a binary search of the listed cells otherwise: both must
+// give the plane's impact on a face. The budget is 4 Mi cells or 16 times
+// the triangle lists' entries: a flat 16 m square lists nearly every cell
+// of its 3,200 x 3,200 grid and is indexed densely; the 40 mm square with
+// one small triangle 16 m off spans a larger grid with few cells listed
+// and is searched. The meshes are flat triangles in z = 0, whose closest
+// point to the centre is its projection up to round-off, so the force
+// histories agree with the plane's to 1e-9 of the peak (a wrong cell would
+// miss the contact, or find it late, by far more).
 TEST(MeshWalls, DenseAndSearchedCellIndexGiveThePlanesImpact) {
   const Scene plane_scene = drop_scene(false, 3e-4, 6e-4);
   const long steps = long(5e-5 / plane_scene.settings.time_step);
@@ -114,16 +118,21 @@ TEST(MeshWalls, DenseAndSearchedCellIndexGiveThePlanesImpact) {
   double peak = 0.0;
   for (double f : ref.fz) peak = std::fmax(peak, f);
   const double r = 2.5e-3;
-  const MeshWalls small({square_mesh(0.02, 20, 0.0, 0)}, r), huge({square_mesh(8.0, 8, 0.0, 0)}, r);
-  ASSERT_TRUE(small.indexed_densely(0));
-  ASSERT_FALSE(huge.indexed_densely(0)) << "3,200 x 3,200 x 2 cells: beyond the dense budget";
-  for (double half : {0.02, 8.0}) {
+  TriangleMesh far_apart = square_mesh(0.02, 20, 0.0, 0);
+  far_apart.vertices.insert(far_apart.vertices.end(),
+                            {Vec3{16.0, 16.0, 0.0}, Vec3{16.001, 16.0, 0.0}, Vec3{16.0, 16.001, 0.0}});
+  const TriangleMesh small = square_mesh(0.02, 20, 0.0, 0), flat = square_mesh(8.0, 8, 0.0, 0);
+  ASSERT_TRUE(MeshWalls({small}, r).indexed_densely(0));
+  ASSERT_TRUE(MeshWalls({flat}, r).indexed_densely(0)) << "nearly every cell listed: within 16 x the lists";
+  ASSERT_FALSE(MeshWalls({far_apart}, r).indexed_densely(0)) << "a grid as large, with few cells listed";
+  ASSERT_FALSE(MeshWalls({small}, r, 0).indexed_densely(0)) << "no budget: searched";
+  for (const TriangleMesh& m : {small, flat, far_apart}) {
     Scene s = drop_scene(true, 3e-4, 6e-4);
-    s.settings.meshes = {square_mesh(half, half > 1.0 ? 8 : 20, 0.0, 0)};
+    s.settings.meshes = {m};
     const Track t = run_track(s, steps);
     double worst = 0.0;
     for (std::size_t k = 0; k < ref.fz.size(); ++k) worst = std::fmax(worst, std::fabs(t.fz[k] - ref.fz[k]));
-    EXPECT_LT(worst, 1e-9 * peak) << "mesh of half-width " << half << " m";
+    EXPECT_LT(worst, 1e-9 * peak) << "mesh of " << m.vertices.size() / 3 << " triangles";
   }
 }
 

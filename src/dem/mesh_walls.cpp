@@ -13,19 +13,14 @@ namespace winnow {
 namespace {
 
 constexpr int kMaxCellsPerAxis = 1 << 21;  // mesh_cell_key packs 21 bits per axis
-// Grids of up to this many cells in all (4 B each) are indexed densely: the
-// per-step lookup of a sphere's cell is then one load instead of a binary
-// search of the listed cells, which was a third of the particle pass in a
-// hopper (docs/performance.md 2026-12-24).
-constexpr std::int64_t kDenseMeshCells = std::int64_t(1) << 22;
-
-// Each cell of the meshes that fit kDenseMeshCells gets its index in the
-// sorted key list (or -1); the others keep dense_first = -1.
-std::vector<int> dense_cell_index(std::vector<MeshInfo>& info, const std::vector<std::uint64_t>& keys) {
+// Each cell of the meshes that fit `budget` cells in all gets its index in
+// the sorted key list (or -1); the others keep dense_first = -1.
+std::vector<int> dense_cell_index(std::vector<MeshInfo>& info, const std::vector<std::uint64_t>& keys,
+                                  std::int64_t budget) {
   std::vector<int> dense;
   for (MeshInfo& m : info) {
     const std::int64_t cells = std::int64_t(m.dims[0]) * m.dims[1] * m.dims[2];
-    if (std::int64_t(dense.size()) + cells > kDenseMeshCells) continue;
+    if (std::int64_t(dense.size()) + cells > budget) continue;
     m.dense_first = std::int64_t(dense.size());
     dense.resize(dense.size() + std::size_t(cells), -1);
     for (int c = m.first_cell; c < m.first_cell + m.cell_count; ++c) {
@@ -56,7 +51,8 @@ std::vector<Vec3> drop_degenerate(const std::vector<Vec3>& v, std::size_t& dropp
 
 }  // namespace
 
-MeshWalls::MeshWalls(const std::vector<TriangleMesh>& meshes, double reach) : reach_(reach) {
+MeshWalls::MeshWalls(const std::vector<TriangleMesh>& meshes, double reach, std::int64_t dense_budget)
+    : reach_(reach) {
   if (!(reach > 0.0)) throw std::invalid_argument("mesh walls need a positive particle radius to bin for");
   for (std::size_t m = 0; m < meshes.size(); ++m) {
     const TriangleMesh& mesh = meshes[m];
@@ -77,7 +73,11 @@ MeshWalls::MeshWalls(const std::vector<TriangleMesh>& meshes, double reach) : re
     moving_ = moving_ || mesh.motion.moves();
   }
   starts_host_.push_back(int(tris_host_.size()));
-  dense_cell_.assign(dense_cell_index(info_, keys_host_));
+  // The default budget: 4 Mi cells (16 MB), or up to 16 times the
+  // triangle lists' own entries (4 B each), so the index costs at most
+  // that multiple of what the lists already hold.
+  if (dense_budget < 0) dense_budget = std::max(kDenseMeshCells, 16 * std::int64_t(tris_host_.size()));
+  dense_cell_.assign(dense_cell_index(info_, keys_host_, dense_budget));
   info_device_.assign(info_);
   vertices_.assign(vertices_host_);
   cell_key_.assign(keys_host_);

@@ -60,8 +60,15 @@ class MeshWalls {
   MeshWalls() = default;
   // Bins the meshes for spheres of radius up to `reach`. Degenerate
   // (zero-area) triangles are dropped; throws std::invalid_argument for an
-  // empty mesh or reach <= 0.
-  MeshWalls(const std::vector<TriangleMesh>& meshes, double reach);
+  // empty mesh or reach <= 0. Grids of up to `dense_budget` cells in all
+  // (4 B each) are indexed densely: the per-step lookup of a sphere's cell
+  // is then one load instead of a binary search of the listed cells, which
+  // was a third of the particle pass in a hopper and half of it in the
+  // coupled cyclone (docs/performance.md, 2026-12-24).
+  // Negative: the default, max(kDenseMeshCells, 16 x the triangle lists'
+  // entries).
+  static constexpr std::int64_t kDenseMeshCells = std::int64_t(1) << 22;
+  MeshWalls(const std::vector<TriangleMesh>& meshes, double reach, std::int64_t dense_budget = -1);
 
   // Places the moving meshes where they are at time t.
   void place(double t);
