@@ -13,7 +13,7 @@ import sys
 from report import Check, save_figure
 
 NAME = "cyclone"
-TITLE = "The cyclone: gas-only pressure drop and swirl against Shepherd–Lapple (loading sweep not yet run)"
+TITLE = "The cyclone: gas-only pressure drop and swirl against Shepherd–Lapple"
 TESTS = []  # runs cases/cyclone/run_gas_check, which builds its own mesh
 
 RUNS = {"kEpsilon": 0.5, "LRR": 0.8}  # model -> end time, s; LRR's swirl takes longer to build up
@@ -223,12 +223,15 @@ vortex into a solid-body rotation gives n ≤ 0.
 
 {findings}
 
-**Not yet run: the solids loading sweep** (mass loadings 0.5, 1 and 2, as in
-the reference paper's Fig. 12: pressure drop against loading, collection
-efficiency, the strands). The coupled case runs at loading 2 (0.060 kg/s of
+**The solids loading sweep** (mass loadings 0.5, 1 and 2, as in the
+reference paper's Fig. 12: pressure drop against loading, collection
+efficiency, the strands) has its own page, `cyclone_loading.md`, from
+`scripts/validation/cyclone_loading.py` (not yet run for the report when
+this text was written). The coupled case runs at loading 2 (0.060 kg/s of
 1 mm spheres in 0.030 kg/s of air); it reaches its steady hold-up after
-about 1 s of simulated time, which costs about 1.3 hours of wall time per
-loading on the two-core development machine (`cases/cyclone/README.md`,
+about 1 s of simulated time, which costs about 40 minutes of wall time per
+loading on the two-core development machine (38 min at loading 2 at commit
+2b5adfc; `cases/cyclone/README.md`,
 where one run at loading 2 is shown: pressure drop 19 % below the gas-only
 one on the same mesh, the strands in `cases/cyclone/coupled_1s.png`).
 """.replace("{window}", f"{WINDOW:g}")

@@ -45,6 +45,8 @@ DEM sub-steps each 6 times), and checks with numbers:
      window's end equal to the monitors' particle count then, nothing
      collected yet, and the last window's mean pressure drop equal to the
      mean of the monitors' rows in it.
+  9. Allrun --loading 1 (half the shipped feed) for 10 steps: the particle
+     count follows 0.030 kg/s / m_sphere x t within 2 spheres, as in 1.
 Exit status 0 when all hold; the figures are printed either way.
 """
 import argparse
@@ -211,6 +213,18 @@ def main():
           f"run_report.py: {len(windows)} windows, hold-ups {[w['held_up'] for w in windows]}, collected "
           f"{report['collected']}, last window's mean dP {windows[-1]['pressure_drop_Pa'] if windows else '-'} Pa "
           f"(the straight run's rows: {sum(in_last) / max(len(in_last), 1):.6g} Pa, tolerance 1e-3)")
+
+    # 9. Another solids loading.
+    run3 = os.path.join(work, "run_loading")
+    steps3 = 10
+    subprocess.run([os.path.join(case, "Allrun"), "--coarse", "--loading", "1", "--end-time", repr(steps3 * DT),
+                    "--write-interval", repr(steps3 * DT), "--run-dir", run3, "--timeout", "900"], check=True, env=env)
+    with open(os.path.join(run3, "postProcessing/winnow/0/monitors.csv")) as f:
+        rows3 = list(csv.DictReader(f))
+    worst = max((abs(int(r["particles"]) - 0.5 * FEED * float(r["time_s"])) for r in rows3), default=math.inf)
+    check(len(rows3) == steps3 and worst <= 2.0,
+          f"--loading 1: {len(rows3)} rows for {steps3} steps, particle count vs {0.5 * FEED:.1f}/s x t, "
+          f"largest |difference| {worst:.2f} (tolerance 2)")
 
     if failures:
         print(f"{len(failures)} check(s) failed", file=sys.stderr)
