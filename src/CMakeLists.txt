@@ -51,6 +51,7 @@ endfunction()
 winnow_device_library(winnow_dem dem
   KERNELS dem/particles.cpp dem/neighbor_list.cpp dem/contact_forces.cpp dem/integrator.cpp
           dem/diagnostics.cpp dem/wall_contacts.cpp dem/outlet_removal.cpp dem/particle_gather.cpp
+          dem/mesh_near_triangles.cpp
   HOST dem/material.cpp dem/insertion.cpp dem/size_distribution.cpp dem/time_step.cpp
        dem/mesh_walls.cpp dem/dem_state_view.cpp dem/dem_system.cpp
   LINKS winnow_core)

@@ -9,6 +9,7 @@ add_executable(winnow_tests
   test_conservation.cpp
   test_neighbor_search.cpp
   test_neighbor_append.cpp
+  test_mesh_near_triangles.cpp
   test_case_file.cpp
   test_vtk.cpp
   test_walls_and_materials.cpp

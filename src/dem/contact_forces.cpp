@@ -170,7 +170,10 @@ void sum_particle_forces_as(Particles& p, NeighborList& list, const ForceContext
     if (wc.mesh_slots) {
       const MeshParticle mp{v.pos[i], v.vel[i], v.omega[i], ri, v.mass[i],
                             c.pair_table + std::size_t(v.material[i]) * c.n_materials};
-      add_mesh_contacts(c.meshes, wc.mesh_slots + kMeshContactSlots * i, mp, c.settings, c.dt, f, t);
+      const ListedTriangles near = wc.mesh_near.start
+                                       ? ListedTriangles{wc.mesh_near.triangles, wc.mesh_near.start[i], wc.mesh_near.start[i + 1], true}
+                                       : ListedTriangles{};
+      add_mesh_contacts(c.meshes, wc.mesh_slots + kMeshContactSlots * i, mp, near, c.settings, c.dt, f, t);
     }
     if (c.wall_force) c.wall_force[i] = f - without_walls;
     v.force[i] = f;

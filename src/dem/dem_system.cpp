@@ -33,8 +33,13 @@ DemSystem::DemSystem(HostParticles particles, std::vector<Wall> walls, std::vect
     if (m.material < 0 || m.material >= int(materials_.size()))
       throw std::invalid_argument(fmt::format("mesh \"{}\" uses material index {}, but there are {} materials",
                                               m.name, m.material, materials_.size()));
-  if (!settings_.meshes.empty()) meshes_ = MeshWalls(settings_.meshes, r_max);
+  bool list_triangles = settings_.mesh_triangle_lists && !settings_.meshes.empty() && !settings_.periodic.any();
+  for (const TriangleMesh& m : settings_.meshes) list_triangles = list_triangles && !m.motion.moves();
+  // Listed triangles reach radius + skin (a particle moves less than half
+  // the skin between builds), so the bins must too.
+  if (!settings_.meshes.empty()) meshes_ = MeshWalls(settings_.meshes, r_max + (list_triangles ? settings_.skin : 0.0));
   settings_.meshes.clear();  // MeshWalls holds them now
+  if (list_triangles) wall_contacts_.list_mesh_triangles(meshes_.view());
   place_walls(0.0);
   for (Vec3& x : particles.pos) x = settings_.periodic.wrap(x);
   for (std::int64_t id : particles.id) next_id_ = std::max(next_id_, id + 1);

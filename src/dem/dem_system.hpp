@@ -29,6 +29,11 @@ struct DemSettings {
   std::vector<InsertionSpec> insertions;
   std::vector<TriangleMesh> meshes;  // triangle-mesh walls
   int neighbor_levels = 0;  // neighbour-search grid levels at most; 0: from the sizes, 1: one level (bins of the largest size)
+  // Static meshes (none moves, no periodic axis): list each particle's
+  // nearby triangles at each neighbour-list build instead of looking up the
+  // mesh grid every step (MeshNearTriangles; the same results, bit for bit).
+  // false: the grid's lookup every step (tests compare the two).
+  bool mesh_triangle_lists = true;
 };
 
 // Wall-clock seconds of the parts of the DEM step, when timing is on
@@ -88,6 +93,7 @@ class DemSystem {
   const MeshWalls& meshes() const { return meshes_; }
   Particles& particles() { return particles_; }
   const NeighborList& neighbors() const { return list_; }
+  const WallContacts& wall_contacts() const { return wall_contacts_; }
   const OutletTotals& outlet_totals() const { return outlet_totals_; }
   // The load of the walls and meshes: once kept, the impulse all of them
   // together exert on the particles is summed over every step from then on

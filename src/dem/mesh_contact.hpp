@@ -80,19 +80,45 @@ WINNOW_HD_INLINE bool any_triangle_listed_at(const MeshWallsView& mv, Vec3 x) {
   return false;
 }
 
-// Triangles of mesh m within r of body-frame point xb, in candidate order.
+// Adds triangle t to the candidates if it is within r of body-frame point xb.
+WINNOW_HD_INLINE void consider_triangle(const MeshWallsView& mv, int t, Vec3 xb, double r, MeshCandidate* list,
+                                        int& count) {
+  const Vec3* v = mv.vertices + 3 * std::size_t(t);
+  const ClosestPoint cp = closest_point_on_triangle(xb, v[0], v[1], v[2]);
+  const double d2 = norm2(xb - cp.point);
+  if (d2 < r * r && d2 > 0.0) insert_candidate(list, count, {cp.point, d2, t, int(cp.feature)});
+}
+
+// Triangles of mesh m within r of body-frame point xb, in candidate order,
+// from the grid's cell holding xb (its triangles ascending).
 WINNOW_HD_INLINE int gather_mesh_candidates(const MeshWallsView& mv, const MeshInfo& mesh, Vec3 xb, double r,
                                             MeshCandidate* list) {
   const int cell = mesh_cell_holding(mv, mesh, xb);
   if (cell < 0) return 0;
   int count = 0;
-  for (int q = mv.cell_start[cell]; q < mv.cell_start[cell + 1]; ++q) {
-    const int t = mv.cell_triangles[q];
-    const Vec3* v = mv.vertices + 3 * std::size_t(t);
-    const ClosestPoint cp = closest_point_on_triangle(xb, v[0], v[1], v[2]);
-    const double d2 = norm2(xb - cp.point);
-    if (d2 < r * r && d2 > 0.0) insert_candidate(list, count, {cp.point, d2, t, int(cp.feature)});
-  }
+  for (int q = mv.cell_start[cell]; q < mv.cell_start[cell + 1]; ++q)
+    consider_triangle(mv, mv.cell_triangles[q], xb, r, list, count);
+  return count;
+}
+
+// A particle's own list of nearby triangles (MeshNearTriangles: global
+// indices, ascending, so mesh by mesh), or none (not listed: look up the
+// grid). `triangles` may be null when no particle has any.
+struct ListedTriangles {
+  const int* triangles = nullptr;
+  int begin = 0, end = 0;
+  bool listed = false;
+};
+
+// The same from the particle's list: its triangles of mesh m, from `begin`
+// on, which moves past them. The list holds every triangle within r, in the
+// grid cell's order, so the candidates are the grid's, in the same order.
+WINNOW_HD_INLINE int gather_listed_candidates(const MeshWallsView& mv, const MeshInfo& mesh, ListedTriangles& near,
+                                              Vec3 xb, double r, MeshCandidate* list) {
+  int count = 0;
+  const int last = mesh.first_triangle + mesh.triangle_count;
+  for (; near.begin < near.end && near.triangles[near.begin] < last; ++near.begin)
+    consider_triangle(mv, near.triangles[near.begin], xb, r, list, count);
   return count;
 }
 
@@ -132,9 +158,13 @@ struct MeshParticle {
 // triangle in its cell either (most spheres, away from the walls), it has
 // none now and its slots stay as they are: free. That skips reading and
 // rewriting the slots (4 x 80 B) for those spheres, with the same results.
+// With a list of the particle's nearby triangles (`near`), an empty list
+// says the same, and the candidates come from the list instead of the grid.
 WINNOW_HD_INLINE void add_mesh_contacts(const MeshWallsView& mv, MeshContactSlot* slots, const MeshParticle& p,
-                                        const ContactSettings& settings, double dt, Vec3& f, Vec3& t) {
-  if (slots[0].mesh < 0 && !any_triangle_listed_at(mv, p.pos)) return;
+                                        ListedTriangles near, const ContactSettings& settings, double dt, Vec3& f,
+                                        Vec3& t) {
+  const bool listed = near.listed;
+  if (slots[0].mesh < 0 && (listed ? near.begin == near.end : !any_triangle_listed_at(mv, p.pos))) return;
   MeshContactSlot old[kMeshContactSlots];
   int old_used = 0;
   for (; old_used < kMeshContactSlots && slots[old_used].mesh >= 0; ++old_used) old[old_used] = slots[old_used];
@@ -146,7 +176,8 @@ WINNOW_HD_INLINE void add_mesh_contacts(const MeshWallsView& mv, MeshContactSlot
     const MeshInfo& mesh = mv.meshes[m];
     const Vec3 xb = mesh.pose.to_body(p.pos);
     MeshCandidate cand[kMeshCandidates];
-    const int n_cand = gather_mesh_candidates(mv, mesh, xb, p.radius, cand);
+    const int n_cand = listed ? gather_listed_candidates(mv, mesh, near, xb, p.radius, cand)
+                              : gather_mesh_candidates(mv, mesh, xb, p.radius, cand);
     for (int c = 0; c < n_cand && used < kMeshContactSlots; ++c) {
       bool redundant = false;
       if (cand[c].feature != int(TriangleFeature::face))

@@ -65,6 +65,8 @@ MeshWalls::MeshWalls(const std::vector<TriangleMesh>& meshes, double reach, std:
     info.pose = pose_at(mesh.motion, 0.0);
     first_tri_.push_back(int(vertices_host_.size() / 3));
     tri_count_.push_back(int(v.size() / 3));
+    info.first_triangle = first_tri_.back();
+    info.triangle_count = tri_count_.back();
     bin(v, first_tri_.back(), info, keys_host_, starts_host_, tris_host_);
     vertices_host_.insert(vertices_host_.end(), v.begin(), v.end());
     info_.push_back(info);

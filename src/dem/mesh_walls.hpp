@@ -28,7 +28,8 @@ struct TriangleMesh {
 // One mesh as the contact kernel sees it.
 struct MeshInfo {
   int material = 0;
-  int first_cell = 0, cell_count = 0;  // its cells in MeshWallsView::cell_key
+  int first_triangle = 0, triangle_count = 0;  // its triangles: global indices [first, first + count)
+  int first_cell = 0, cell_count = 0;          // its cells in MeshWallsView::cell_key
   Vec3 origin;                         // grid corner, body frame
   double cell = 0.0;                   // cell side
   int dims[3] = {0, 0, 0};

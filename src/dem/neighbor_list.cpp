@@ -637,7 +637,7 @@ void NeighborList::rebuild(Particles& p, WallContacts& walls, const std::uint8_t
     reverse_pair.resize(0);
   } else {
     bin_and_sort(p, remove, n_keep);
-    walls.permute(order_, n_keep, p, skin_);
+    walls.permute(order_, n_keep, p, skin_, true);
     count_and_fill(p);
     carry_history(old_row_start, old_partner, old_shear, old_rolling, old_touching, p);
     old_partner.release();
@@ -687,7 +687,7 @@ void NeighborList::drop_particles(Particles& p, WallContacts& walls, const std::
   pos_at_build.resize(n_keep);
   p.permute(order);
   p.truncate(n_keep);
-  walls.permute(order, n_keep, p, skin_);
+  walls.permute(order, n_keep, p, skin_, false);
   const std::size_t m = partner.size();
   reset_shares(m);
   ++compactions_;
@@ -802,6 +802,7 @@ void NeighborList::append_particles(Particles& p, WallContacts& walls, std::size
   if (n > pos_at_build.capacity()) pos_at_build.reserve(std::max(n, pos_at_build.capacity() * 3 / 2));
   pos_at_build.resize(n);
   copy_device_to_device(pos_at_build.data() + n_old, p.pos.data() + n_old, added * sizeof(Vec3));
+  walls.list_appended(p, n_old, skin_);  // their nearby triangles, from the same positions
   ++appends_;
   device_synchronize("neighbour-list append");
   build_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

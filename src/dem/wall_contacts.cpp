@@ -37,6 +37,7 @@ void WallContacts::reset(std::size_t n_particles, int n_walls, bool meshes, bool
   n_ = n_particles;
   n_walls_ = n_walls;
   meshes_ = meshes;
+  near_triangles_.clear();  // the grid's lookup until the next build
   rolling_springs_ = rolling_springs;
   mesh_slots.assign(std::vector<MeshContactSlot>(meshes ? kMeshContactSlots * n_particles : 0));
   const std::size_t slots = n_walls > 0 ? n_particles : 0;
@@ -83,6 +84,7 @@ void WallContacts::restore(const WallContactsState& s, std::size_t n_particles) 
   if (!rolling_springs_) rolls.clear();  // nothing reads them
   else if (rolls.empty()) rolls.assign(springs.size(), Vec3{});
   mesh_slots.assign(s.mesh_slots);
+  near_triangles_.clear();  // the grid's lookup until the next build
   n_ = n_particles;
   n_walls_ = s.n_walls;
   slot_.assign(slots);
@@ -107,8 +109,18 @@ void WallContacts::grow(std::size_t n_new) {
   active.append(std::vector<std::uint64_t>(added, 0));
 }
 
-void WallContacts::permute(const DeviceArray<int>& order, std::size_t n_keep, const Particles& p, double skin) {
+void WallContacts::list_appended(const Particles& p, std::size_t n_old, double skin) {
+  if (!near_triangles_.listed()) return;
+  if (near_triangles_.particles() == n_old) near_triangles_.list(p, n_old, mesh_view_, skin);
+  else near_triangles_.clear();  // not the lists of the particles before: the grid until the next build
+}
+
+void WallContacts::permute(const DeviceArray<int>& order, std::size_t n_keep, const Particles& p, double skin,
+                           bool at_build) {
   if (meshes_) permute_mesh_slots(order, n_keep);
+  if (meshes_ && list_triangles_ && at_build) near_triangles_.list(p, 0, mesh_view_, skin);
+  else if (near_triangles_.listed() && near_triangles_.particles() == order.size()) near_triangles_.permute(order, n_keep);
+  else near_triangles_.clear();
   n_ = n_keep;
   if (n_walls_ == 0) {
     slot_.assign(std::vector<int>(n_keep, -1));

@@ -16,6 +16,8 @@
 #include "dem/contact_law.hpp"
 #include "dem/dem_state.hpp"
 #include "dem/dem_state_view.hpp"
+#include "dem/mesh_near_triangles.hpp"
+#include "dem/mesh_walls.hpp"
 #include "dem/particles.hpp"
 #include "dem/walls.hpp"
 
@@ -30,6 +32,7 @@ struct WallContactsView {
   std::uint64_t* active;    // per slot: bit w set: wall w (w < 64) touched the particle last step
   int n_walls;
   MeshContactSlot* mesh_slots;  // kMeshContactSlots per particle; null without mesh walls
+  MeshNearTrianglesView mesh_near;  // each particle's nearby triangles; start null: the grid's lookup
 };
 
 class WallContacts {
@@ -45,17 +48,36 @@ class WallContacts {
   // particles against them (a copy of static walls is kept; with moving
   // walls every particle keeps a slot, so none is needed).
   void set_walls(const std::vector<Wall>& walls, bool moving);
+  // Lists each particle's nearby triangles of the (static) meshes at each
+  // build from now on (MeshNearTriangles); the meshes must be binned for
+  // the largest radius plus the skin. Until the first build, and after a
+  // reset or restore until the next, the kernel looks up the grid: the same
+  // contacts, bit for bit.
+  void list_mesh_triangles(const MeshWallsView& meshes) {
+    list_triangles_ = true;
+    mesh_view_ = meshes;
+  }
   // Follows a re-sort of the particles, new[k] = old[order[k]], keeping the
   // first n_keep of them (`p`, already sorted and cut), and gives a slot to
   // each particle within radius + skin of a wall (or to all, with moving
-  // walls); a particle's springs move to its new slot.
-  void permute(const DeviceArray<int>& order, std::size_t n_keep, const Particles& p, double skin);
+  // walls); a particle's springs move to its new slot. At a build
+  // (`at_build`) the nearby triangles are listed afresh; at a compaction
+  // the kept particles keep theirs.
+  void permute(const DeviceArray<int>& order, std::size_t n_keep, const Particles& p, double skin, bool at_build);
+  // Lists the nearby triangles of particles [n_old, n) appended since
+  // (NeighborList::append_particles, after grow()).
+  void list_appended(const Particles& p, std::size_t n_old, double skin);
   // Makes room for particles appended at the end (a slot each, no wall contact yet).
   void grow(std::size_t n_particles);
   WallContactsView view() {
+    // Lists that do not hold every particle (between grow() and
+    // list_appended()) are not used.
+    const bool near = near_triangles_.listed() && near_triangles_.particles() == n_;
     return {slot_.data(), shear.data(),  rolling_springs_ ? rolling.data() : nullptr, active.data(), n_walls_,
-            meshes_ ? mesh_slots.data() : nullptr};
+            meshes_ ? mesh_slots.data() : nullptr, near ? near_triangles_.view() : MeshNearTrianglesView{}};
   }
+  // The lists of nearby triangles (tests, diagnostics).
+  const MeshNearTriangles& near_triangles() const { return near_triangles_; }
   WallContactsState save() const {
     return {n_walls_, slot_.to_host(), shear.to_host(), rolling.to_host(), active.to_host(), mesh_slots.to_host()};
   }
@@ -92,6 +114,9 @@ class WallContacts {
   DeviceArray<Vec3> shear, rolling;  // rolling: empty unless rolling_springs_
   DeviceArray<std::uint64_t> active;
   DeviceArray<MeshContactSlot> mesh_slots;
+  bool list_triangles_ = false;
+  MeshWallsView mesh_view_;
+  MeshNearTriangles near_triangles_;
 };
 
 }  // namespace winnow
