@@ -72,7 +72,7 @@ void MeshNearTriangles::list(const Particles& p, std::size_t first, const MeshWa
   parallel_for(added, [=] WINNOW_HD(std::size_t k) {
     int w = base + off[k];
     st[k] = w;
-    for_each_triangle_within(m, pos[k], radius[k] + skin, [&](int t) { tri[w++] = t; });
+    if (cnt[k] > 0) for_each_triangle_within(m, pos[k], radius[k] + skin, [&](int t) { tri[w++] = t; });
   });
   const int end = int(total);
   copy_host_to_device(start_.data() + n, &end, sizeof(int));
