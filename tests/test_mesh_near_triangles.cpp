@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -154,7 +155,8 @@ TEST(MeshNearTriangles, AppendedAndCompactedListsAreThoseOfAFreshListing) {
 // appended a few at a time) and its outlet (compactions), 0.3 s: the run
 // with the lists is the run with the grid's lookup at every step, positions,
 // velocities, spins and forces to the bit, and so is one restarted from its
-// state at 0.15 s (a restore drops the lists until the next build).
+// state at 0.15 s (a restore drops the lists until the next build) in a
+// copy of the system restored into.
 TEST(MeshNearTriangles, HopperDischargeIsBitIdenticalWithAndWithoutLists) {
   const DemCase c = conical_hopper();
   DemSettings with = c.settings;
@@ -178,10 +180,16 @@ TEST(MeshNearTriangles, HopperDischargeIsBitIdenticalWithAndWithoutLists) {
   const DemState mid = a.save();
   a.run(half);
   b.run(half);
-  DemSystem r(c.particles, c.walls, c.materials, c.overrides, with);
-  r.restore(mid);
-  r.run(half);
-  const HostParticles pa = a.particles_by_id(), pb = b.particles_by_id(), pr = r.particles_by_id();
+  // The restarted run is a copy of the system it was restored into, which
+  // is gone before it runs: the copy lists against its own meshes.
+  std::optional<DemSystem> r;
+  {
+    DemSystem restored(c.particles, c.walls, c.materials, c.overrides, with);
+    restored.restore(mid);
+    r.emplace(restored);
+  }
+  r->run(half);
+  const HostParticles pa = a.particles_by_id(), pb = b.particles_by_id(), pr = r->particles_by_id();
   EXPECT_TRUE(same_particle_bits(pa, pb)) << "at 0.3 s";
   EXPECT_TRUE(same_particle_bits(pa, pr)) << "restarted at 0.15 s";
   // What makes the comparison mean something: the lists were used, spheres

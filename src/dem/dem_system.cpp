@@ -47,9 +47,17 @@ DemSystem::DemSystem(HostParticles particles, std::vector<Wall> walls, std::vect
   particles = HostParticles{};  // on the device now
   for (const InsertionSpec& spec : settings_.insertions) inserters_.emplace_back(spec);
   wall_contacts_.reset(particles_.size(), int(walls_.size()), !meshes_.empty(), list_.keeps_rolling_springs());
-  list_.rebuild(particles_, wall_contacts_);
+  list_.rebuild(particles_, walls_for_list());
   insert_due_particles();    // fills due at t = 0
   compute_forces(0.0, 0.0);  // F(t = 0) without advancing any spring
+}
+
+// The wall contacts as the list's builds, appends and compactions use them:
+// the meshes' view is handed over each time, so that a copy of the system
+// lists against its own meshes, not the original's.
+WallContacts& DemSystem::walls_for_list() {
+  if (wall_contacts_.lists_mesh_triangles()) wall_contacts_.list_mesh_triangles(meshes_.view());
+  return wall_contacts_;
 }
 
 ForceContext DemSystem::context(double dt, double half_kick) {
@@ -130,7 +138,7 @@ void DemSystem::step() {
   });
   if (!settings_.outlets.empty()) timed(timing_, timings_.outlets, [&] { remove_outlet_particles(); });
   timed(timing_, timings_.neighbour_list, [&] {
-    if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, wall_contacts_);
+    if (list_.needs_rebuild(particles_)) list_.rebuild(particles_, walls_for_list());
   });
   if (force_hook_) force_hook_();
   compute_forces(dt, 0.5 * dt);  // ends with the second half kick
@@ -195,12 +203,12 @@ bool DemSystem::insert_due_particles() {
   const std::size_t n_old = particles_.size();
   particles_.append(added);
   wall_contacts_.grow(particles_.size());
-  list_.append_particles(particles_, wall_contacts_, n_old);  // a build only if many come at once
+  list_.append_particles(particles_, walls_for_list(), n_old);  // a build only if many come at once
   return true;
 }
 
 void DemSystem::remove_flagged(std::size_t count) {
-  list_.drop_particles(particles_, wall_contacts_, flags_.data(), count);
+  list_.drop_particles(particles_, walls_for_list(), flags_.data(), count);
 }
 
 void DemSystem::remove_particles(const std::vector<std::int64_t>& ids) {
@@ -282,7 +290,7 @@ void DemSystem::restore(const DemState& s) {
   steps_ = s.steps;
 }
 
-void DemSystem::rebuild_neighbor_list() { list_.rebuild(particles_, wall_contacts_); }
+void DemSystem::rebuild_neighbor_list() { list_.rebuild(particles_, walls_for_list()); }
 
 Diagnostics DemSystem::diagnostics() { return measure(particles_, list_, context(0.0, 0.0)); }
 

@@ -121,6 +121,7 @@ class DemSystem {
 
  private:
   ForceContext context(double dt, double half_kick);
+  WallContacts& walls_for_list();
   void remove_outlet_particles();
   // Adds the particles the inserters owe by now; true if any were added.
   bool insert_due_particles();

@@ -57,6 +57,7 @@ class WallContacts {
     list_triangles_ = true;
     mesh_view_ = meshes;
   }
+  bool lists_mesh_triangles() const { return list_triangles_; }
   // Follows a re-sort of the particles, new[k] = old[order[k]], keeping the
   // first n_keep of them (`p`, already sorted and cut), and gives a slot to
   // each particle within radius + skin of a wall (or to all, with moving
