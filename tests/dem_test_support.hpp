@@ -82,6 +82,22 @@ inline bool same_particle_bits(const HostParticles& a, const HostParticles& b) {
   return true;
 }
 
+// The largest force and torque of b and the largest difference a makes to
+// each, particle by particle (a list variant against a fresh build).
+struct ForceDifference {
+  double largest = 0.0, worst = 0.0, largest_torque = 0.0, worst_torque = 0.0;
+};
+inline ForceDifference force_difference(const HostParticles& a, const HostParticles& b) {
+  ForceDifference d;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    d.largest = std::fmax(d.largest, norm(b.force[i]));
+    d.largest_torque = std::fmax(d.largest_torque, norm(b.torque[i]));
+    d.worst = std::fmax(d.worst, norm(a.force[i] - b.force[i]));
+    d.worst_torque = std::fmax(d.worst_torque, norm(a.torque[i] - b.torque[i]));
+  }
+  return d;
+}
+
 inline double sphere_mass(double density, double r) { return density * 4.0 / 3.0 * pi * r * r * r; }
 
 struct Scene {

@@ -274,13 +274,7 @@ TEST(NeighborAppend, FeedOntoAPileListsEveryTouchingPair) {
   rebuilt.recompute_forces();
   const HostParticles a = sys.particles_by_id(), b = rebuilt.particles_by_id();
   ASSERT_EQ(a.size(), b.size());
-  double largest = 0.0, worst = 0.0, largest_torque = 0.0, worst_torque = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    largest = std::fmax(largest, norm(b.force[i]));
-    largest_torque = std::fmax(largest_torque, norm(b.torque[i]));
-    worst = std::fmax(worst, norm(a.force[i] - b.force[i]));
-    worst_torque = std::fmax(worst_torque, norm(a.torque[i] - b.torque[i]));
-  }
+  const auto [largest, worst, largest_torque, worst_torque] = force_difference(a, b);
   ASSERT_GT(largest_torque, 0.0);
   EXPECT_LT(worst, 1e-12 * largest);
   EXPECT_LT(worst_torque, 1e-12 * largest_torque);
