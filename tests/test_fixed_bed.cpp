@@ -162,7 +162,12 @@ const Gas kGases[] = {{10.0, 1.5e-3, 0.002}, {10.0, 1.5e-3, 0.02}, {1.2, 1.8e-5,
 // (Eq. 10; the sphere holds its own particle whole, so it reads the bed
 // denser than it is: measured 2% high in the FCC bed, 6% in the RSA bed).
 // docs/coupling.md quotes these numbers.
-TEST(FixedBed, SourcesGiveTheErgunPressureGradient) {
+// A consistency test: the drag law's dense branch (Gidaspow's, below
+// eps = 0.8) is Ergun's equation, so agreement checks the coupling's
+// bookkeeping (shares, void fractions, sources, the momentum balance), not
+// the drag. The drag's independent references are the single-sphere limits
+// (tests/test_drag_law.cpp) and Wen & Yu's U_mf (tests/test_fluidization.cpp).
+TEST(FixedBed, ConsistencySourcesGiveTheErgunPressureGradient) {
   for (const Case& c : beds()) {
     const double eps = c.bed.void_fraction();
     ASSERT_LT(eps, 0.8) << "the Gidaspow law must be on its Ergun branch";

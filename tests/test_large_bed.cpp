@@ -126,11 +126,16 @@ TEST(LargeBed, NarrowBedSettlesAndStartsToFluidize) {
   EXPECT_GT(1.0 - eps, 0.50);
   EXPECT_LT(1.0 - eps, 0.64);
   // The drag law below eps = 0.8 is Ergun's (Gidaspow), so the packed bed's
-  // pressure drop is Ergun's for its mean void fraction; 15 %: the void
-  // fraction varies over the bed (3 cells deep) and Ergun is non-linear in
-  // it (measured: 1 %).
+  // pressure drop is Ergun's for its mean void fraction. 5 %: the void
+  // fraction varies over the bed's three cell layers and Ergun's
+  // (1 − ε)²/ε³ is convex in it, so the mean void fraction's drop is low by
+  // about ½ (f''/f) σ² = 58 σ² at ε ≈ 0.45 (2.3 % for a spread σ = 0.02
+  // between the layers, the top one looser), with a margin for the bed
+  // height's definition (95 % of the solids below it). Measured: +1.0 %
+  // here, +1.6 % through winnowFoam (tests/openfoam/check_large_bed.py).
+  // The former 15 % let a seventh of the drag go.
   const double dp = rows[1][1], expected = ergun(eps, height, 2.6, 0.004, 1.225, 1.789e-5);
-  EXPECT_NEAR(dp / expected, 1.0, 0.15) << "dp " << dp << " Pa, Ergun " << expected << " Pa, eps " << eps;
+  EXPECT_NEAR(dp / expected, 1.0, 0.05) << "dp " << dp << " Pa, Ergun " << expected << " Pa, eps " << eps;
   // 2.6 m/s is above the Wen-Yu minimum fluidization velocity of these
   // spheres (1.76 m/s): the drag exceeds the bed's weight and it starts to
   // rise.

@@ -225,13 +225,7 @@ vortex into a solid-body rotation gives n ≤ 0.
 
 **The solids loading sweep** (mass loadings 0.5, 1 and 2, as in the
 reference paper's Fig. 12: pressure drop against loading, collection
-efficiency, the strands) has its own page, `cyclone_loading.md`, from
-`scripts/validation/cyclone_loading.py` (not yet run for the report when
-this text was written). The coupled case runs at loading 2 (0.060 kg/s of
-1 mm spheres in 0.030 kg/s of air); it reaches its steady hold-up after
-about 1 s of simulated time, which costs about 40 minutes of wall time per
-loading on the two-core development machine (38 min at loading 2 at commit
-2b5adfc; `cases/cyclone/README.md`,
-where one run at loading 2 is shown: pressure drop 19 % below the gas-only
-one on the same mesh, the strands in `cases/cyclone/coupled_1s.png`).
+efficiency, the strands) is on its own page,
+[cyclone_loading.md](cyclone_loading.md), with the gas-only k-ε pressure
+drop above as its loading-0 point.
 """.replace("{window}", f"{WINDOW:g}")

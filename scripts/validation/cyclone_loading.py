@@ -2,9 +2,11 @@
 geometry, coarse mesh, winnowFoam k-epsilon + `winnow dem serve`): the
 pressure drop against the loading, the collection efficiency and the strands
 at solid-to-gas mass loadings 0.5, 1 and 2, each run from empty to a
-macroscopic steady state by the case's own Allrun (--loading L), one after
-the other (each uses both cores: the DEM server's threads and winnowFoam in
-turn).
+macroscopic steady state by the case's own Allrun (--loading L). The three
+runs go side by side, each DEM server on one thread and winnowFoam serial:
+one run alternates between its server and winnowFoam, so one run alone
+leaves a core idle while winnowFoam steps, and three side by side keep both
+cores busy without oversubscribing an OpenMP team.
 
 WINNOW_CYCLONE_SWEEP_END (s; default ENDS below) shortens every run for a smoke
 test of this script; a page made so is not the report's."""
@@ -39,24 +41,36 @@ def run_dir(ctx, loading):
 def run(ctx, threads):
     os.makedirs(ctx.data(NAME), exist_ok=True)
     openfoam_env(ctx)
-    env = dict(os.environ, WINNOW_BUILD=ctx.build, OMP_NUM_THREADS=str(max(threads, 1)))
+    # One DEM thread a run: the runs side by side fill the cores (docstring).
+    env = dict(os.environ, WINNOW_BUILD=ctx.build, OMP_NUM_THREADS="1")
     env.pop("WM_PROJECT_DIR", None)  # Allrun sources the build's environment itself
     allrun = os.path.join(ctx.root, "cases", "cyclone", "Allrun")
-    results = {}
+    started = {}
     for loading in LOADINGS:
         out = run_dir(ctx, loading)
         cmd = [allrun, "--coarse", "--loading", f"{loading:g}", "--end-time", f"{END[loading]:g}", "--run-dir", out]
-        with open(out + ".log", "w") as log:
-            ok = subprocess.run(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, check=False).returncode == 0
+        log = open(out + ".log", "w")
+        started[loading] = (subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT), log)
+    results = {}
+    for loading, (process, log) in started.items():
+        ok = process.wait() == 0
+        log.close()
         results[f"Allrun --coarse --loading {loading:g} --end-time {END[loading]:g}"] = ok
         if ok:
-            report = [os.path.join(ctx.root, "cases", "cyclone", "run_report.py"), out, "--window", f"{STEADY:g}",
-                      "--mass-rate", f"{loading * GAS_FLOW:g}", "--json", out + ".json"]
-            subprocess.run(["/usr/bin/python3"] + report, stdout=subprocess.DEVNULL, check=True)
-            strands = [os.path.join(ctx.root, "cases", "cyclone", "dem_report.py"), os.path.join(out, "dem"),
-                       "--mass-rate", f"{loading * GAS_FLOW:g}", "--png", ctx.figure(f"cyclone_strands_{loading:g}.png")]
-            subprocess.run(["/usr/bin/python3"] + strands, stdout=subprocess.DEVNULL, check=True)
+            report_run(ctx, loading)
     return results
+
+
+def report_run(ctx, loading):
+    """The steady-state table (run_report.py) and the strands' picture
+    (dem_report.py) of one finished run."""
+    out = run_dir(ctx, loading)
+    report = [os.path.join(ctx.root, "cases", "cyclone", "run_report.py"), out, "--window", f"{STEADY:g}",
+              "--mass-rate", f"{loading * GAS_FLOW:g}", "--json", out + ".json"]
+    subprocess.run(["/usr/bin/python3"] + report, stdout=subprocess.DEVNULL, check=True)
+    strands = [os.path.join(ctx.root, "cases", "cyclone", "dem_report.py"), os.path.join(out, "dem"),
+               "--mass-rate", f"{loading * GAS_FLOW:g}", "--png", ctx.figure(f"cyclone_strands_{loading:g}.png")]
+    subprocess.run(["/usr/bin/python3"] + strands, stdout=subprocess.DEVNULL, check=True)
 
 
 def steady_figures(ctx, loading):

@@ -4,7 +4,8 @@
 // v(x, y = 0.5) are compared with Ghia, Ghia & Shin (1982), "High-Re solutions
 // for incompressible flow using the Navier-Stokes equations and a multigrid
 // method", J. Comput. Phys. 48:387-411, Table I (u) and Table II (v), Re = 100
-// column (their 129 x 129 multigrid solution). Max deviation < 0.03 U on 48^2.
+// column (their 129 x 129 multigrid solution). Max deviation < 0.012 U on 48^2
+// (the reasoning is at the check below).
 #include <gtest/gtest.h>
 
 #include <cmath>

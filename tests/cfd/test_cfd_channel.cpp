@@ -47,7 +47,10 @@ Channel channel(int ny, const std::vector<Opening>& openings) {
   settings.time_step = 0.5 * (kL / nx) / kU;  // Courant 0.5 at the mean speed
   FlowSolver s(grid, bc, fluid, settings);
   Channel r;
-  r.steps = test::run_to_steady(s, 1e-8, 20000);
+  // The profile is compared only once it has stopped changing.
+  constexpr int kMaxSteps = 20000;
+  r.steps = test::run_to_steady(s, 1e-8, kMaxSteps);
+  EXPECT_LT(r.steps, kMaxSteps) << "no steady state within " << kMaxSteps << " steps (" << ny << " cells across)";
   const std::vector<double> u = s.face_velocity(0), p = s.pressure();
   const double u_max = 1.5 * kU;
   for (int i = nx / 2; i <= nx; ++i)  // x-faces of the downstream half

@@ -105,7 +105,12 @@ BedResult run_bed(double superficial, int nz) {
 
 }  // namespace
 
-TEST(CfdPackedBed, PressureDropMatchesErgun) {
+// A consistency test: the drag is Ergun's own (Gidaspow's dense branch), so
+// agreement checks the solver (the void-fraction weighting of the pressure
+// gradient, the hydrostatic correction, the implicit drag), not the drag.
+// The drag's independent references: tests/test_drag_law.cpp (single-sphere
+// limits) and tests/test_fluidization.cpp (Wen & Yu's U_mf).
+TEST(CfdPackedBed, ConsistencyPressureDropMatchesErgun) {
   for (double u : {0.002, 0.005, 0.01, 0.02}) {
     const BedResult r = run_bed(u, 36);
     const double expected = ergun(u);

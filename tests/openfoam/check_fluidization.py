@@ -9,9 +9,18 @@ at 0.10 and 0.20 m/s (mean over 0.25-0.35 s, after it has settled),
 dP = a U + b U^2 (Ergun's form), the velocity where dP reaches the buoyant
 weight per area W/A is the bed's minimum fluidization velocity. Checks:
   * dP(0.20) < W/A: the bed is still packed there;
-  * U_mf within 15 % of Wen & Yu (1966), Re_mf = sqrt(33.7^2 + 0.0408 Ar) - 33.7
-    (docs/verification-references.md): 0.338 m/s here (the built-in solver's test
-    has the same bound).
+  * U_mf within 10 % of Wen & Yu (1966), Re_mf = sqrt(33.7^2 + 0.0408 Ar) - 33.7
+    (docs/verification-references.md): 0.338 m/s here. Why 10 %: the
+    pressure drops are steady and the two-point fit is exact for Ergun's
+    form, which is the drag law's (Gidaspow's Ergun branch), so what is
+    measured is Ergun's U_mf at the bed's settled packing. Wen & Yu's
+    constants are Ergun's at eps_mf ~ 0.41 and U_mf ~ eps^3/(1 - eps) moves
+    9 % per 0.01 of eps: the built-in solver's test, whose two points share
+    one packing (an inlet schedule), holds that to 5 %
+    (tests/test_fluidization.cpp). Here the two points are two runs, each
+    settling its own packing, and two pours move the fitted U_mf by up to
+    5 % more (the built-in test measured that between two seeds); 5 + 5 %.
+    (Measured: +3.2 %. The former 15 % let the drag be 15 % off.)
 Exit status 0 when both hold; the figures are printed either way.
 """
 import argparse
@@ -25,6 +34,7 @@ import sys
 
 D, RHO_P, RHO_G, MU, G = 1.2e-3, 1000.0, 1.205, 1.8e-5, 9.81
 BEADS, SIDE = 8 * 8 * 20, 0.012
+UMF_TOLERANCE = 0.10  # against Wen & Yu; the reasoning is in the docstring
 
 
 def weight_per_area():
@@ -75,8 +85,8 @@ def main():
     umf = (-a + math.sqrt(a * a + 4 * b * w)) / (2 * b) if b > 0 else w / a
     ref = wen_yu()
     print(f"packed bed: dP {dp1:.2f} Pa at {u1} m/s, {dp2:.2f} Pa at {u2} m/s; W/A {w:.2f} Pa")
-    print(f"U_mf {umf:.4f} m/s, Wen-Yu {ref:.4f} m/s ({100 * (umf / ref - 1):+.1f} %; tolerance 15 %)")
-    ok = dp2 < w and abs(umf / ref - 1) <= 0.15
+    print(f"U_mf {umf:.4f} m/s, Wen-Yu {ref:.4f} m/s ({100 * (umf / ref - 1):+.1f} %; tolerance {100 * UMF_TOLERANCE:g} %)")
+    ok = dp2 < w and abs(umf / ref - 1) <= UMF_TOLERANCE
     print("all checks passed" if ok else "FAIL", flush=True)
     return 0 if ok else 1
 

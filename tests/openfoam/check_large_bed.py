@@ -13,9 +13,11 @@ are the same:
      0.50-0.64 (random loose to random close, less the looser layers at the
      walls and the top).
   2. Its pressure drop at step 2 is Ergun's for that void fraction within
-     15 % (the drag law below eps = 0.8 is Ergun's, Gidaspow; the void
-     fraction varies over the 3-cell-deep bed and Ergun is non-linear in it;
-     the built-in solver measures 1 %).
+     5 % (the drag law below eps = 0.8 is Ergun's, Gidaspow; the void
+     fraction varies over the 3-cell-deep bed and Ergun is convex in it, a
+     bias of about 58 sigma^2 at eps = 0.45, 2.3 % for sigma = 0.02, with a
+     margin for the bed height's definition: tests/test_large_bed.cpp;
+     measured +1.6 % here, +1.0 % by the built-in solver).
   3. At 2.6 m/s, above the Wen-Yu minimum fluidization velocity (1.76 m/s),
      the drag exceeds the bed's weight and it starts to rise: the pressure
      drop at the last step is above the weight per floor area, the mean
@@ -88,8 +90,8 @@ def main():
     check(0.50 < fraction < 0.64, f"1. solid fraction of the poured bed at step 2: {fraction:.4f} (0.50-0.64), "
                                   f"bed height {1000 * height:.2f} mm")
     dp, expected = rows[1]["pressure_drop_less_gas_head_Pa"], ergun(1 - fraction, height)
-    check(abs(dp / expected - 1) <= 0.15, f"2. pressure drop at step 2 {dp:.1f} Pa, Ergun {expected:.1f} Pa for "
-                                           f"eps = {1 - fraction:.4f}: ratio {dp / expected:.4f} (tolerance 0.15)")
+    check(abs(dp / expected - 1) <= 0.05, f"2. pressure drop at step 2 {dp:.1f} Pa, Ergun {expected:.1f} Pa for "
+                                           f"eps = {1 - fraction:.4f}: ratio {dp / expected:.4f} (tolerance 0.05)")
     weight = SPHERES * RHO_P * math.pi / 6 * D ** 3 * 9.81 / area
     last = rows[-1]
     check(last["pressure_drop_less_gas_head_Pa"] > weight,
