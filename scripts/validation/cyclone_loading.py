@@ -8,6 +8,11 @@ one run alternates between its server and winnowFoam, so one run alone
 leaves a core idle while winnowFoam steps, and three side by side keep both
 cores busy without oversubscribing an OpenMP team.
 
+Run time on the two-core development machine: 5,883 s (98 min) for the
+three side by side, at 59cd5cf, with the `cyclone` case's two gas-only runs
+beside them for the first 56 minutes (`scripts/validate --only
+cyclone,cyclone_loading --jobs 2`) and a build beside them for about 15.
+
 WINNOW_CYCLONE_SWEEP_END (s; default ENDS below) shortens every run for a smoke
 test of this script; a page made so is not the report's."""
 import json
@@ -123,8 +128,29 @@ def page(ctx, plt):
     save_figure(ctx, plt, fig, ax, "cyclone_loading.png", fontsize=7)
     pictures = "\n".join(f"![Strands at loading {x:g}](figures/cyclone_strands_{x:g}.png)" for x in xs)
     gas_text = f"{gas:.0f} Pa" if gas else "not available (run the `cyclone` case first)"
+    unsteady = [unsteady_note(ctx, x) for x in xs if not steady_figures(ctx, x)[0]["steady"]]
     ends = ", ".join(f"{END[x]:g} s at loading {x:g}" for x in LOADINGS)
-    return BODY.format(table="\n".join(rows), end=ends, steady=STEADY, gas=gas_text, pictures=pictures), checks
+    body = BODY.format(table="\n".join(rows), end=ends, steady=STEADY, gas=gas_text, pictures=pictures)
+    return body + "".join(unsteady), checks
+
+
+def unsteady_note(ctx, loading):
+    """What the windows before the last say about a run the steady check
+    refuses: the leaving rate of each of the last three windows and their
+    mean against the feed."""
+    report, _ = steady_figures(ctx, loading)
+    last = report["windows"][-3:]
+    rates = [w["collected_per_s"] + w["escaped_per_s"] for w in last]
+    mean = sum(rates) / len(rates)
+    held = ", ".join(f"{w['held_up']:,}" for w in last)
+    return (f"\n**Loading {loading:g} is not steady by the check's measure.** The spheres leave in bursts: "
+            f"the last three {STEADY:g} s windows ({last[0]['t0']:g}-{last[-1]['t1']:g} s) saw "
+            f"{', '.join(f'{r:,.0f}' for r in rates)} a second leave against a feed of "
+            f"{report['feed_per_s']:,.0f} (their mean {100 * (mean / report['feed_per_s'] - 1):+.1f} %), the hold-up "
+            f"at their ends {held}: it has stopped growing, but swings from window to window by more than the "
+            f"{0.1 * report['feed_per_s'] * STEADY:,.0f} spheres a 10 % rate error over {STEADY:g} s allows. "
+            f"The check is left as it was set; a longer run (or window) at this loading is what would "
+            f"settle it.\n")
 
 
 BODY = """
