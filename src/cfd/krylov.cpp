@@ -82,9 +82,30 @@ void copy(std::size_t n, const double* x, double* y) {
   parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { y[i] = x[i]; });
 }
 
-// y = diag^-1 x.
-void jacobi(std::size_t n, const double* diag, const double* x, double* y) {
-  parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { y[i] = x[i] / diag[i]; });
+// One pass over the cells, line by line in the dot products' chunks
+// (line_chunks; within a chunk, cells in index order), with `count` sums per
+// chunk: f(n, i, acc) updates cell n.base + i of the line with neighbours n
+// and adds its terms to acc[0..count). The chunks and the order within them
+// are dot()'s, so each sum is the same bits as a separate dot() of the
+// values stored; fusing passes changes only how often memory is walked and
+// how many kernels and host reads an iteration needs.
+template <int count, class F>
+void fused_pass(const Box& box, ChunkSums& sums, double* out, F f) {
+  static_assert(count >= 1 && count <= ChunkSums::kMaxSums, "fused_pass: 1 to kMaxSums sums");
+  const Chunking ch = line_chunks(box);
+  const int m0 = box.m[0];
+  sums.prepare(ch.chunks);
+  double* slot = sums.slots();
+  parallel_for_items(ch.chunks, ch.items_per_chunk * std::size_t(m0), [=] WINNOW_HD(std::size_t c) {
+    double acc[count];
+    for (int k = 0; k < count; ++k) acc[k] = 0.0;
+    for (std::size_t line = ch.first(c); line < ch.last(c); ++line) {
+      const LineNeighbours n = line_neighbours(box, line);
+      for (int i = 0; i < m0; ++i) f(n, i, acc);
+    }
+    for (int k = 0; k < count; ++k) slot[c * ChunkSums::kMaxSums + k] = acc[k];
+  });
+  sums.finish(out, count);
 }
 
 }  // namespace
@@ -182,6 +203,14 @@ SolveResult solve_cg(const Stencil& a, double* x, Preconditioner& m, double tole
   return out;
 }
 
+// BiCGStab (van der Vorst 1992) with the Jacobi preconditioner applied on the
+// right, in five passes over the cells an iteration: (1) p and y = p / diag;
+// (2) v = A y with r0 . v; (3) s = r - alpha v, z = s / diag and s . s;
+// (4) t = A z with t . s and t . t; (5) x, r = s - omega t, r . r and r0 . r
+// (the next rho). Written as eleven separate passes it gives the same bits
+// (fused_pass keeps dot()'s order); fused, it reads each vector fewer times
+// and, on the GPU, launches five kernels and reads four sets of sums back
+// instead of eleven and six.
 SolveResult solve_bicgstab(const Stencil& a, double* x, double tolerance, int max_iterations, KrylovWorkspace& ws) {
   const StencilView av = a.view();
   const Box& box = av.box;
@@ -190,6 +219,7 @@ SolveResult solve_bicgstab(const Stencil& a, double* x, double tolerance, int ma
   SolveResult out;
   double *r = ws.r.data(), *r0 = ws.r0.data(), *p = ws.p.data(), *v = ws.q.data(), *y = ws.y.data();
   double *s = ws.s.data(), *t = ws.t.data(), *zz = ws.z.data();
+  const double* diag = av.diag;
   const double bnorm = std::sqrt(dot(box, a.rhs(), a.rhs(), ws.sums));
   if (bnorm == 0.0) {
     fill(n, 0.0, x);
@@ -197,7 +227,9 @@ SolveResult solve_bicgstab(const Stencil& a, double* x, double tolerance, int ma
     return out;
   }
   residual(av, a.rhs(), x, r);
-  out.residual = std::sqrt(dot(box, r, r, ws.sums)) / bnorm;
+  // r0 = r, so the first rho (r0 . r) is r . r.
+  double rho1 = dot(box, r, r, ws.sums);
+  out.residual = std::sqrt(rho1) / bnorm;
   if (out.residual <= tolerance) {
     out.converged = true;
     return out;
@@ -207,42 +239,59 @@ SolveResult solve_bicgstab(const Stencil& a, double* x, double tolerance, int ma
   fill(n, 0.0, v);
   double rho = 1.0, alpha = 1.0, omega = 1.0;
   for (int it = 1; it <= max_iterations; ++it) {
-    const double rho1 = dot(box, r0, r, ws.sums);
     if (rho1 == 0.0 || !std::isfinite(rho1)) break;
     const double beta = (rho1 / rho) * (alpha / omega);
     const double om = omega;
-    parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { p[i] = r[i] + beta * (p[i] - om * v[i]); });
-    jacobi(n, av.diag, p, y);
+    parallel_for_light(n, [=] WINNOW_HD(std::size_t i) {
+      p[i] = r[i] + beta * (p[i] - om * v[i]);
+      y[i] = p[i] / diag[i];
+    });
     const double r0v = apply_dot(av, y, v, r0, ws.sums);
     if (r0v == 0.0 || !std::isfinite(r0v)) break;
     alpha = rho1 / r0v;
     const double al = alpha;
-    parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { s[i] = r[i] - al * v[i]; });
+    double ss = 0.0;
+    fused_pass<1>(box, ws.sums, &ss, [=] WINNOW_HD(const LineNeighbours& ln, int i, double* acc) {
+      const std::size_t c = ln.base + std::size_t(i);
+      s[c] = r[c] - al * v[c];
+      zz[c] = s[c] / diag[c];
+      acc[0] += s[c] * s[c];
+    });
     out.iterations = it;
-    const double snorm = std::sqrt(dot(box, s, s, ws.sums)) / bnorm;
+    const double snorm = std::sqrt(ss) / bnorm;
     if (snorm <= tolerance) {
       parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { x[i] += al * y[i]; });
       out.residual = snorm;
       out.converged = true;
       break;
     }
-    jacobi(n, av.diag, s, zz);
-    const double ts = apply_dot(av, zz, t, s, ws.sums);
-    const double tt = dot(box, t, t, ws.sums);
-    if (tt == 0.0 || !std::isfinite(tt)) break;
-    omega = ts / tt;
-    const double w = omega;
-    parallel_for_light(n, [=] WINNOW_HD(std::size_t i) {
-      x[i] += al * y[i] + w * zz[i];
-      r[i] = s[i] - w * t[i];
+    double ts_tt[2];
+    fused_pass<2>(box, ws.sums, ts_tt, [=] WINNOW_HD(const LineNeighbours& ln, int i, double* acc) {
+      const std::size_t c = ln.base + std::size_t(i);
+      const double tc = row_times(av, zz, ln, i);
+      t[c] = tc;
+      acc[0] += s[c] * tc;
+      acc[1] += tc * tc;
     });
-    out.residual = std::sqrt(dot(box, r, r, ws.sums)) / bnorm;
+    if (ts_tt[1] == 0.0 || !std::isfinite(ts_tt[1])) break;
+    omega = ts_tt[0] / ts_tt[1];
+    const double w = omega;
+    double rr_r0r[2];
+    fused_pass<2>(box, ws.sums, rr_r0r, [=] WINNOW_HD(const LineNeighbours& ln, int i, double* acc) {
+      const std::size_t c = ln.base + std::size_t(i);
+      x[c] += al * y[c] + w * zz[c];
+      r[c] = s[c] - w * t[c];
+      acc[0] += r[c] * r[c];
+      acc[1] += r0[c] * r[c];
+    });
+    out.residual = std::sqrt(rr_r0r[0]) / bnorm;
     if (out.residual <= tolerance) {
       out.converged = true;
       break;
     }
     if (omega == 0.0) break;
     rho = rho1;
+    rho1 = rr_r0r[1];
   }
   return out;
 }
