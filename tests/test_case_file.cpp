@@ -2,6 +2,7 @@
 // file:line:column and the key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -697,4 +698,22 @@ TEST(CaseFile, ReadsContactSubModelsPerPair) {
   // gamma 1e5 J/m^2 on spheres of 2 mm breaks at a gap of 22 mm, beyond a skin of 0.1 mm.
   expect_error(base + replace(pair, "0.05", "1e5") + "[neighbor]\nskin = 1e-4\n", "[[pair]] #1 cohesion",
                "not less than the neighbour skin");
+}
+
+// [contact] rolling_limit_force (docs/case-file.md): the normal force in the
+// rolling limit, the whole normal force by default and with "normal", its
+// elastic part with "elastic"; another word is refused naming the key and
+// the words it takes.
+TEST(CaseFile, ReadsTheRollingLimitForce) {
+  const std::string base = std::string(valid_case) + "[contact]\nrolling_resistance = \"constant_torque\"\n";
+  EXPECT_FALSE(read_dem_case(write_case(base)).settings.contact.rolling_limit_elastic);
+  EXPECT_FALSE(
+      read_dem_case(write_case(base + "rolling_limit_force = \"normal\"\n")).settings.contact.rolling_limit_elastic);
+  EXPECT_TRUE(
+      read_dem_case(write_case(base + "rolling_limit_force = \"elastic\"\n")).settings.contact.rolling_limit_elastic);
+  const std::string bad = error_of(base + "rolling_limit_force = \"cdt\"\n");
+  const std::string line = ":" + std::to_string(std::count(base.begin(), base.end(), '\n') + 1) + ":";
+  EXPECT_NE(bad.find("case.toml" + line), std::string::npos) << bad;
+  EXPECT_NE(bad.find("[contact] rolling_limit_force"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("\"normal\", \"elastic\""), std::string::npos) << bad;
 }

@@ -128,6 +128,22 @@ solid_fraction = 0.2
   EXPECT_GT(smallest_gap(sys.particles().download()), 0.0);
 }
 
+// Two [[insertion]] tables into the same region at the same time: the
+// second places its spheres clear of the first's, placed in the same call
+// (DemSystem hands each inserter the spheres the ones before it added).
+// The two share a seed, so the second's first candidate spots are the
+// first's spheres exactly: without the hand-over they would coincide.
+TEST(Insertion, LaterTablesAvoidWhatEarlierTablesPlacedInTheSameStep) {
+  Scene s = fed_scene(0.0);
+  InsertionSpec fill = feed(0.0);
+  fill.count = long(0.05 * 0.02 * 0.02 * 0.01 / (4.0 / 3.0 * pi * r * r * r));  // 5 % solids each
+  s.settings.insertions = {fill, fill};
+  DemSystem sys = s.make();
+  const HostParticles all = sys.particles().download();
+  ASSERT_EQ(long(all.size()), 2 * fill.count);
+  EXPECT_GE(smallest_gap(all), 0.0);
+}
+
 // A run with a feed, stopped and restarted from a checkpoint, inserts the
 // same spheres at the same places (the generator state travels) and ends
 // bit-identical.
