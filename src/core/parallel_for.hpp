@@ -4,8 +4,9 @@
 // chunks of 1024 indices on demand (bed bottoms and tops differ in cost).
 // parallel_for_items is the same for coarse items (a CFD x-line, a chunk of
 // lines: hundreds to thousands of items of hundreds of cells each), which
-// 1024-index chunks would put all on one thread: on the CPU they go out in
-// equal static blocks; on the GPU it is parallel_for unchanged.
+// 1024-index chunks would put all on one thread: on the CPU each thread owns
+// an equal block and a thread done early takes over the rest of another's
+// (core/owned_ranges.hpp); on the GPU it is parallel_for unchanged.
 // parallel_for_light is parallel_for for light indices (a cell or a face of
 // the fluid grid: a few ns each), and parallel_for_items takes the number of
 // cells an item holds: on the CPU a loop of less than kLightParallelMin
@@ -27,6 +28,12 @@
 
 #include "core/device_memory.hpp"
 #include "core/hd.hpp"
+
+#if !defined(__CUDACC__)
+#include <omp.h>
+
+#include "core/owned_ranges.hpp"
+#endif
 
 #if defined(__CUDACC__)
 #include <cuda_runtime.h>
@@ -94,11 +101,16 @@ void parallel_for(std::size_t n, F f) {
 template <class F>
 void parallel_for_items(std::size_t n, std::size_t cells_per_item, F f) {
   const std::int64_t count = static_cast<std::int64_t>(n);
-#pragma omp parallel if (n * cells_per_item >= kLightParallelMin)
+  if (n * cells_per_item < kLightParallelMin || omp_get_max_threads() == 1) {
+    DeviceAccess open;
+    for (std::int64_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
+    return;
+  }
+  OwnedRanges ranges(count, omp_get_max_threads());
+#pragma omp parallel
   {
     DeviceAccess open;
-#pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
+    ranges.run(omp_get_thread_num(), [&](std::int64_t i) { f(static_cast<std::size_t>(i)); });
   }
 }
 

@@ -13,7 +13,8 @@ add_executable(winnow_cfd_tests
   test_cfd_time_order.cpp
   test_cfd_stress.cpp
   test_cfd_restart.cpp
-  test_cfd_inlet_schedule.cpp)
+  test_cfd_inlet_schedule.cpp
+  test_owned_ranges.cpp)
 target_link_libraries(winnow_cfd_tests PRIVATE winnow_formats GTest::gtest_main OpenMP::OpenMP_CXX)
 winnow_target_defaults(winnow_cfd_tests)
 gtest_discover_tests(winnow_cfd_tests DISCOVERY_TIMEOUT 60)
