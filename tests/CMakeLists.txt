@@ -48,7 +48,15 @@ if(WINNOW_FORTRAN)
   target_compile_definitions(winnow_tests PRIVATE WINNOW_FORTRAN_EXAMPLE_CLIENT="$<TARGET_FILE:prescribed_flow_fortran>")
 endif()
 winnow_target_defaults(winnow_tests)
-gtest_discover_tests(winnow_tests DISCOVERY_TIMEOUT 60)
+# ctest -j runs several multi-threaded tests at once, more threads than
+# cores: libgomp's default wait (spin, then sleep) then makes a thread that
+# waits at a barrier spin on the core its teammate needs, and a test's time
+# turns into a lottery (two 2-thread cavity runs at once on the 2-core
+# development machine: 5.7 s one time, 128.8 s the next; passive: 2.6 s
+# every time; docs/performance.md, 2026-12-25). Tests wait passively, as
+# the coupled processes already do (apps/winnow.cpp).
+set(WINNOW_TEST_ENVIRONMENT "OMP_WAIT_POLICY=passive")
+gtest_discover_tests(winnow_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${WINNOW_TEST_ENVIRONMENT}")
 add_subdirectory(link)
 add_subdirectory(cfd)
 add_subdirectory(layers)

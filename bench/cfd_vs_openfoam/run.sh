@@ -9,7 +9,7 @@
 # usage: bench/cfd_vs_openfoam/run.sh [--cells N] [--steps S] [--warmup W] [--dt DT] [--np P]
 #            [--pressure-tolerance T] [--momentum-tolerance T] [--foam-p-tolerance T]
 #            [--foam-u-tolerance T] [--u-solver smoothSolver|PBiCGStab] [--foam-correctors C]
-#            [--foam-p-reltol T] [--repeats R]
+#            [--foam-p-reltol T] [--repeats R] [--busy K]
 #            [--build DIR] [--timeout SECONDS] [--keep]
 #   --cells N              cells along each axis (default 48: 110,592 cells)
 #   --steps S              timed steps (default 50); W warm-up steps before them (default 5)
@@ -26,6 +26,8 @@
 #   --foam-p-reltol T      relTol of the pressure solves before the last corrector (default 0.01;
 #                          the last one, pFinal, always has relTol 0)
 #   --repeats R            run both codes R times, alternating; figures are the medians (default 1)
+#   --busy K               a deliberately loaded machine: K busy loops (`yes > /dev/null`) run beside
+#                          both codes' runs, stopped before the result is read (default 0)
 #   --build DIR            Winnow build directory holding bench/cfd_timing (default build)
 #   --timeout SECONDS      bound on each OpenFOAM/Winnow command (default 3600)
 #   --keep                 keep the scratch directory (its path is logged)
@@ -51,6 +53,7 @@ usolver=smoothSolver
 correctors=2
 foam_p_reltol=0.01
 repeats=1
+busy=0
 build=build
 tmo=3600
 keep=0
@@ -70,6 +73,7 @@ while [[ $# -gt 0 ]]; do
     --foam-correctors)    correctors=${2:?--foam-correctors needs a value}; shift 2 ;;
     --foam-p-reltol)      foam_p_reltol=${2:?--foam-p-reltol needs a value}; shift 2 ;;
     --repeats)            repeats=${2:?--repeats needs a value}; shift 2 ;;
+    --busy)               busy=${2:?--busy needs a value}; shift 2 ;;
     --build)              build=${2:?--build needs a value}; shift 2 ;;
     --timeout)            tmo=${2:?--timeout needs a value}; shift 2 ;;
     --keep)               keep=1; shift ;;
@@ -77,7 +81,7 @@ while [[ $# -gt 0 ]]; do
     *) die "unknown option: $1 (see --help)" ;;
   esac
 done
-for v in cells steps warmup np repeats tmo correctors; do
+for v in cells steps warmup np repeats tmo correctors busy; do
   [[ ${!v} =~ ^[0-9]+$ ]] || die "--$v must be a non-negative integer, got '${!v}'"
 done
 [[ $cells -ge 2 ]] || die "--cells must be >= 2"
@@ -132,7 +136,18 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_
 foam_version=$(dpkg-query -W -f='${Version}' openfoam 2>/dev/null || echo unknown)
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/cfd_vs_openfoam.XXXXXX")
-if [[ $keep -eq 1 ]]; then log "scratch directory (kept): $work"; else trap 'rm -rf "$work"' EXIT; fi
+busy_pids=()
+stop_busy() {
+  local pid
+  for pid in "${busy_pids[@]}"; do kill "$pid" 2>/dev/null || true; done
+  busy_pids=()
+}
+cleanup() {
+  stop_busy
+  [[ $keep -eq 1 ]] || rm -rf "$work"
+}
+trap cleanup EXIT
+[[ $keep -eq 0 ]] || log "scratch directory (kept): $work"
 load_before=$(cut -d' ' -f1-3 /proc/loadavg)
 
 # ---- the OpenFOAM case ----------------------------------------------------------------------
@@ -284,6 +299,13 @@ run_winnow() {  # run_winnow I: one cfd_timing run, JSON in winnow.I.json
   [[ -s $work/winnow.$i.json ]] || die "cfd_timing printed no JSON line: $(cat "$work/winnow.$i.out")"
 }
 
+if [[ $busy -gt 0 ]]; then
+  log "a loaded machine: $busy busy loop(s) (yes > /dev/null) beside both codes"
+  for ((b = 0; b < busy; ++b)); do
+    yes >/dev/null &
+    busy_pids+=($!)
+  done
+fi
 for ((i = 1; i <= repeats; ++i)); do
   log "run $i/$repeats: Winnow cfd_timing, OMP_NUM_THREADS=$np, ${cells}^3, $warmup + $steps steps, dt $dt"
   run_winnow "$i"
@@ -292,6 +314,7 @@ for ((i = 1; i <= repeats; ++i)); do
   run_foam "$i"
 done
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
+stop_busy
 
 if [[ $np -gt 1 ]]; then
   log "reconstructPar -latestTime"
@@ -301,10 +324,10 @@ fi
 # ---- result -------------------------------------------------------------------------------
 python3 - "$work" "$case_dir" "$repeats" "$cells" "$steps" "$warmup" "$dt" "$np" "$ptol" "$mtol" \
   "$foam_ptol" "$foam_utol" "$usolver" "$commit" "$dirty" "$foam_version" "$load_before" "$load_after" \
-  "$correctors" "$foam_p_reltol" <<'EOF'
+  "$correctors" "$foam_p_reltol" "$busy" <<'EOF'
 import json, os, re, statistics, sys, datetime
 (work, case, repeats, n, steps, warmup, dt, np_, ptol, mtol, foam_ptol, foam_utol, usolver, commit, dirty,
- foam_version, load_before, load_after, correctors, foam_p_reltol) = sys.argv[1:]
+ foam_version, load_before, load_after, correctors, foam_p_reltol, busy) = sys.argv[1:]
 repeats, n, steps, warmup, np_ = int(repeats), int(n), int(steps), int(warmup), int(np_)
 dt = float(dt)
 cells = n ** 3
@@ -440,7 +463,7 @@ out = {
                      "winnow_ux_min": round(min(win_ux), 6), "openfoam_ux_min": round(min(foam_ux), 6),
                      "winnow_uy_min": round(min(win_uy), 6), "openfoam_uy_min": round(min(foam_uy), 6),
                      "winnow_uy_max": round(max(win_uy), 6), "openfoam_uy_max": round(max(foam_uy), 6)},
-    "load_before": load_before, "load_after": load_after,
+    "load_before": load_before, "load_after": load_after, "busy_loops": int(busy),
     "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
     "commit": commit,
     "commit_dirty": json.loads(dirty),

@@ -5,12 +5,13 @@
 // thread done with its own range goes on to take grabs from the others'.
 // On a quiet machine every thread walks only its own range, so the cells a
 // thread wrote in one pass are the ones it reads in the next, in its own
-// core's cache (a dynamic schedule lost that: 15-30 % slower at 48^3 on
-// the 2-core development machine); when a thread loses its core to another
-// process, the other takes over the rest of its range instead of waiting for
-// it at the loop's end (1.6x faster than static at 48^3 with one core busy;
-// docs/performance.md, 2026-12-25). Which thread runs an index never
-// changes a result: every index writes only its own outputs.
+// core's cache (a plain dynamic schedule lost that: 15-30 % slower at 48^3
+// on the 2-core development machine); when a thread loses its core to
+// another process, the other takes over the rest of its range instead of
+// waiting for it at the loop's end (the 48^3 cavity beside a busy process:
+// 0.70 of the static schedule's time; docs/performance.md, 2026-12-25).
+// Which thread runs an index never changes a result: every index writes
+// only its own outputs.
 // Host-only: the GPU launches every index at once (parallel_for).
 #include <algorithm>
 #include <atomic>

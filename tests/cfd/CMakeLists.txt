@@ -17,4 +17,5 @@ add_executable(winnow_cfd_tests
   test_owned_ranges.cpp)
 target_link_libraries(winnow_cfd_tests PRIVATE winnow_formats GTest::gtest_main OpenMP::OpenMP_CXX)
 winnow_target_defaults(winnow_cfd_tests)
-gtest_discover_tests(winnow_cfd_tests DISCOVERY_TIMEOUT 60)
+# Passive waiting under ctest -j: tests/CMakeLists.txt says why.
+gtest_discover_tests(winnow_cfd_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${WINNOW_TEST_ENVIRONMENT}")
