@@ -22,46 +22,53 @@ void residual(const StencilView a, const double* b, const double* x, double* r) 
   });
 }
 
-// q = A p; returns w . q (w = p for CG, r0 for BiCGStab).
-double apply_dot(const StencilView a, const double* p, double* q, const double* w, ChunkSums& sums) {
-  const Chunking ch = line_chunks(a.box);
+// One pass over the cells, line by line in the dot products' chunks
+// (line_chunks; within a chunk, cells in index order), with `count` sums per
+// chunk: f(n, i, acc) updates cell n.base + i of the line with neighbours n
+// and adds its terms to acc[0..count). Every sum of this file is such a
+// pass (dot() too), so a sum fused into another pass is the same bits as a
+// separate dot() of the values stored; fusing passes changes only how often
+// memory is walked and how many kernels and host reads an iteration needs.
+template <int count, class F>
+void fused_pass(const Box& box, ChunkSums& sums, double* out, F f) {
+  static_assert(count >= 1 && count <= ChunkSums::kMaxSums, "fused_pass: 1 to kMaxSums sums");
+  const Chunking ch = line_chunks(box);
+  const int m0 = box.m[0];
   sums.prepare(ch.chunks);
   double* slot = sums.slots();
-  parallel_for_items(ch.chunks, ch.items_per_chunk * std::size_t(a.box.m[0]), [=] WINNOW_HD(std::size_t c) {
-    double s = 0.0;
+  parallel_for_items(ch.chunks, ch.items_per_chunk * std::size_t(m0), [=] WINNOW_HD(std::size_t c) {
+    double acc[count];
+    for (int k = 0; k < count; ++k) acc[k] = 0.0;
     for (std::size_t line = ch.first(c); line < ch.last(c); ++line) {
-      const LineNeighbours n = line_neighbours(a.box, line);
-      for (int i = 0; i < a.box.m[0]; ++i) {
-        const double v = row_times(a, p, n, i);
-        q[n.base + i] = v;
-        s += w[n.base + i] * v;
-      }
+      const LineNeighbours n = line_neighbours(box, line);
+      for (int i = 0; i < m0; ++i) f(n, i, acc);
     }
-    slot[c * ChunkSums::kMaxSums] = s;
+    for (int k = 0; k < count; ++k) slot[c * ChunkSums::kMaxSums + k] = acc[k];
   });
+  sums.finish(out, count);
+}
+
+// q = A p; returns w . q (w = p for CG, r0 for BiCGStab).
+double apply_dot(const StencilView a, const double* p, double* q, const double* w, ChunkSums& sums) {
   double out = 0.0;
-  sums.finish(&out, 1);
+  fused_pass<1>(a.box, sums, &out, [=] WINNOW_HD(const LineNeighbours& n, int i, double* acc) {
+    const double v = row_times(a, p, n, i);
+    q[n.base + i] = v;
+    acc[0] += w[n.base + i] * v;
+  });
   return out;
 }
 
 // x += alpha p; r -= alpha q; returns r . r.
 double update_cg(const Box& box, double alpha, const double* p, const double* q, double* x, double* r,
                  ChunkSums& sums) {
-  const Chunking ch = line_chunks(box);
-  const std::size_t m0 = std::size_t(box.m[0]);
-  sums.prepare(ch.chunks);
-  double* slot = sums.slots();
-  parallel_for_items(ch.chunks, ch.items_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
-    double s = 0.0;
-    for (std::size_t i = ch.first(c) * m0; i < ch.last(c) * m0; ++i) {
-      x[i] += alpha * p[i];
-      r[i] -= alpha * q[i];
-      s += r[i] * r[i];
-    }
-    slot[c * ChunkSums::kMaxSums] = s;
-  });
   double out = 0.0;
-  sums.finish(&out, 1);
+  fused_pass<1>(box, sums, &out, [=] WINNOW_HD(const LineNeighbours& n, int i, double* acc) {
+    const std::size_t c = n.base + std::size_t(i);
+    x[c] += alpha * p[c];
+    r[c] -= alpha * q[c];
+    acc[0] += r[c] * r[c];
+  });
   return out;
 }
 
@@ -82,61 +89,20 @@ void copy(std::size_t n, const double* x, double* y) {
   parallel_for_light(n, [=] WINNOW_HD(std::size_t i) { y[i] = x[i]; });
 }
 
-// One pass over the cells, line by line in the dot products' chunks
-// (line_chunks; within a chunk, cells in index order), with `count` sums per
-// chunk: f(n, i, acc) updates cell n.base + i of the line with neighbours n
-// and adds its terms to acc[0..count). The chunks and the order within them
-// are dot()'s, so each sum is the same bits as a separate dot() of the
-// values stored; fusing passes changes only how often memory is walked and
-// how many kernels and host reads an iteration needs.
-template <int count, class F>
-void fused_pass(const Box& box, ChunkSums& sums, double* out, F f) {
-  static_assert(count >= 1 && count <= ChunkSums::kMaxSums, "fused_pass: 1 to kMaxSums sums");
-  const Chunking ch = line_chunks(box);
-  const int m0 = box.m[0];
-  sums.prepare(ch.chunks);
-  double* slot = sums.slots();
-  parallel_for_items(ch.chunks, ch.items_per_chunk * std::size_t(m0), [=] WINNOW_HD(std::size_t c) {
-    double acc[count];
-    for (int k = 0; k < count; ++k) acc[k] = 0.0;
-    for (std::size_t line = ch.first(c); line < ch.last(c); ++line) {
-      const LineNeighbours n = line_neighbours(box, line);
-      for (int i = 0; i < m0; ++i) f(n, i, acc);
-    }
-    for (int k = 0; k < count; ++k) slot[c * ChunkSums::kMaxSums + k] = acc[k];
-  });
-  sums.finish(out, count);
-}
 
 }  // namespace
 
 double dot(const Box& box, const double* a, const double* b, ChunkSums& sums) {
-  const Chunking ch = line_chunks(box);
-  const std::size_t m0 = std::size_t(box.m[0]);
-  sums.prepare(ch.chunks);
-  double* slot = sums.slots();
-  parallel_for_items(ch.chunks, ch.items_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
-    double s = 0.0;
-    for (std::size_t i = ch.first(c) * m0; i < ch.last(c) * m0; ++i) s += a[i] * b[i];
-    slot[c * ChunkSums::kMaxSums] = s;
-  });
   double out = 0.0;
-  sums.finish(&out, 1);
+  fused_pass<1>(box, sums, &out, [=] WINNOW_HD(const LineNeighbours& n, int i, double* acc) {
+    acc[0] += a[n.base + i] * b[n.base + i];
+  });
   return out;
 }
 
 double mean(const Box& box, const double* a, ChunkSums& sums) {
-  const Chunking ch = line_chunks(box);
-  const std::size_t m0 = std::size_t(box.m[0]);
-  sums.prepare(ch.chunks);
-  double* slot = sums.slots();
-  parallel_for_items(ch.chunks, ch.items_per_chunk * m0, [=] WINNOW_HD(std::size_t c) {
-    double s = 0.0;
-    for (std::size_t i = ch.first(c) * m0; i < ch.last(c) * m0; ++i) s += a[i];
-    slot[c * ChunkSums::kMaxSums] = s;
-  });
   double out = 0.0;
-  sums.finish(&out, 1);
+  fused_pass<1>(box, sums, &out, [=] WINNOW_HD(const LineNeighbours& n, int i, double* acc) { acc[0] += a[n.base + i]; });
   return box.size() ? out / double(box.size()) : 0.0;
 }
 
