@@ -101,12 +101,13 @@ void parallel_for(std::size_t n, F f) {
 template <class F>
 void parallel_for_items(std::size_t n, std::size_t cells_per_item, F f) {
   const std::int64_t count = static_cast<std::int64_t>(n);
-  if (n * cells_per_item < kLightParallelMin || omp_get_max_threads() == 1) {
+  const int threads = omp_get_max_threads();
+  if (n * cells_per_item < kLightParallelMin || threads == 1) {
     DeviceAccess open;
     for (std::int64_t i = 0; i < count; ++i) f(static_cast<std::size_t>(i));
     return;
   }
-  OwnedRanges ranges(count, omp_get_max_threads());
+  OwnedRanges ranges(count, threads);
 #pragma omp parallel
   {
     DeviceAccess open;
