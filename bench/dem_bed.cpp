@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 
 #include "core/device_memory.hpp"
 #include "benchmark_bed.hpp"
@@ -16,15 +17,29 @@
 
 using namespace winnow;
 
+// The timed steps' parts (seconds, all steps together), as a JSON member.
+static std::string parts_json(const DemTimings& t) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                ",\"parts\":{\"integration\":%.6g,\"neighbour_list\":%.6g,\"pair_forces\":%.6g,"
+                "\"wall_forces_and_sum\":%.6g,\"insertion\":%.6g,\"outlets\":%.6g,\"steps\":%ld}",
+                t.integration, t.neighbour_list, t.pair_forces, t.wall_forces_and_sum, t.insertion, t.outlets, t.steps);
+  return buf;
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"Winnow DEM bed benchmark (prints one JSON line)"};
   long particles = 102400, steps = 1000, settle = 10000;
   double dt = 6e-5, skin = 0.001;
+  bool breakdown = false;
   app.add_option("--particles", particles, "Number of spheres (80 x 80 lattice layers)")->check(CLI::PositiveNumber);
   app.add_option("--steps", steps, "Timed steps")->check(CLI::PositiveNumber);
   app.add_option("--settle", settle, "Settling steps before timing")->check(CLI::NonNegativeNumber);
   app.add_option("--dt", dt, "Time step (s)")->check(CLI::PositiveNumber);
   app.add_option("--skin", skin, "Neighbour skin (m)")->check(CLI::PositiveNumber);
+  app.add_flag("--breakdown", breakdown,
+               "Also time each part of the timed steps (DemTimings; one clock read per part and step) and print "
+               "them as \"parts\"");
   CLI11_PARSE(app, argc, argv);
 
   const bench::LiggghtsBed bed = bench::liggghts_bed(particles);
@@ -45,6 +60,7 @@ int main(int argc, char** argv) {
   const double settle_seconds = bench::seconds_since(t0);
   const long rebuilds_before = sys.neighbors().rebuild_count();
 
+  sys.enable_timing(breakdown);
   const TransferCounters copies_before = transfer_counters();
   t0 = std::chrono::steady_clock::now();
   sys.run(steps);
@@ -59,11 +75,11 @@ int main(int argc, char** argv) {
       "\"neighbor_list_rebuilds\":%ld,\"contacts_per_particle\":%.4g,\"neighbor_pairs_per_particle\":%.4g,"
       "\"kinetic_energy\":%.6g,\"max_overlap_ratio\":%.4g,\"settle_steps\":%ld,\"settle_seconds\":%.6g,"
       "\"bytes_to_device_per_step\":%.6g,\"bytes_to_host_per_step\":%.6g,\"copies_per_step\":%.4g,"
-      "\"backend\":\"%s\",\"threads\":%d}\n",
+      "\"backend\":\"%s\",\"threads\":%d%s}\n",
       long(n), steps, seconds, n * double(steps) / seconds, sys.neighbors().rebuild_count() - rebuilds_before,
       2.0 * double(d.particle_contacts) / n, double(sys.neighbors().pair_count()) / n, d.kinetic_energy,
       d.max_overlap_ratio, settle, settle_seconds, double(copies.to_device_bytes) / double(steps),
       double(copies.to_host_bytes) / double(steps), double(copies.crossed_calls()) / double(steps), backend_name(),
-      backend_parallelism());
+      backend_parallelism(), breakdown ? parts_json(sys.timings()).c_str() : "");
   return 0;
 }
