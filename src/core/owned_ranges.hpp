@@ -23,7 +23,12 @@ namespace winnow {
 class OwnedRanges {
  public:
   // count indices split into `owners` ranges (owners >= 1).
-  OwnedRanges(std::int64_t count, int owners) : owners_(owners), cursors_(new Cursor[std::size_t(owners)]) {
+  OwnedRanges(const OwnedRanges&) = delete;
+  OwnedRanges& operator=(const OwnedRanges&) = delete;
+  OwnedRanges(std::int64_t count, int owners)
+      : owners_(owners),
+        heap_(owners > kInlineOwners ? new Cursor[std::size_t(owners)] : nullptr),
+        cursors_(heap_ ? heap_.get() : inline_) {
     for (int t = 0; t < owners; ++t) {
       cursors_[t].next.store(count * t / owners, std::memory_order_relaxed);
       cursors_[t].end = count * (t + 1) / owners;
@@ -51,8 +56,13 @@ class OwnedRanges {
     std::atomic<std::int64_t> next{0};
     std::int64_t end = 0;
   };
+  // A team of up to kInlineOwners keeps its cursors in the object (on the
+  // calling thread's stack): no allocation per loop; a larger one on the heap.
+  static constexpr int kInlineOwners = 8;
   int owners_;
-  std::unique_ptr<Cursor[]> cursors_;
+  Cursor inline_[kInlineOwners];
+  std::unique_ptr<Cursor[]> heap_;
+  Cursor* cursors_;
   std::int64_t grab_ = 1;
 };
 

@@ -35,7 +35,8 @@ std::vector<int> runners(std::int64_t count, int owners, int team, int delayed_t
 
 TEST(OwnedRanges, EveryIndexRunsOnceForAnyTeam) {
   for (std::int64_t count : {0, 1, 7, 231, 2304}) {
-    for (int owners : {1, 2, 3, 8}) {
+    for (int owners : {1, 2, 3, 8, 13}) {
+      // (13 owners: more than the object holds, so its cursors are on the heap.)
       // A team smaller than the owners (a nested region, a thread limit):
       // one thread walks every block.
       for (int team : {1, owners}) {
