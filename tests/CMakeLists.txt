@@ -57,17 +57,6 @@ winnow_target_defaults(winnow_tests)
 # the coupled processes already do (apps/winnow.cpp).
 set(WINNOW_TEST_ENVIRONMENT "OMP_WAIT_POLICY=passive")
 gtest_discover_tests(winnow_tests DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${WINNOW_TEST_ENVIRONMENT}")
-# `ctest -j` starts first the tests it has measured to be long (the costs
-# in this build folder's Testing/Temporary/CTestCostData.txt, which ctest
-# rewrites after every run). A fresh build folder has none, so the longest
-# tests could start last and run alone at the end; it is seeded with
-# tests/ctest_costs.txt (that file as a fresh clone's first -j2 run wrote
-# it: names, runs, seconds). Only the order changes, never what runs.
-set(winnow_ctest_costs ${CMAKE_BINARY_DIR}/Testing/Temporary/CTestCostData.txt)
-if(NOT EXISTS ${winnow_ctest_costs})
-  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/ctest_costs.txt ${winnow_ctest_costs} COPYONLY)
-endif()
-
 add_subdirectory(link)
 add_subdirectory(cfd)
 add_subdirectory(layers)
