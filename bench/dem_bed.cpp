@@ -9,23 +9,13 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
-#include <string>
 
 #include "core/device_memory.hpp"
 #include "benchmark_bed.hpp"
+#include "dem_parts_json.hpp"
 #include "dem/dem_system.hpp"
 
 using namespace winnow;
-
-// The timed steps' parts (seconds, all steps together), as a JSON member.
-static std::string parts_json(const DemTimings& t) {
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
-                ",\"parts\":{\"integration\":%.6g,\"neighbour_list\":%.6g,\"pair_forces\":%.6g,"
-                "\"wall_forces_and_sum\":%.6g,\"insertion\":%.6g,\"outlets\":%.6g,\"steps\":%ld}",
-                t.integration, t.neighbour_list, t.pair_forces, t.wall_forces_and_sum, t.insertion, t.outlets, t.steps);
-  return buf;
-}
 
 int main(int argc, char** argv) {
   CLI::App app{"Winnow DEM bed benchmark (prints one JSON line)"};
@@ -75,11 +65,12 @@ int main(int argc, char** argv) {
       "\"neighbor_list_rebuilds\":%ld,\"contacts_per_particle\":%.4g,\"neighbor_pairs_per_particle\":%.4g,"
       "\"kinetic_energy\":%.6g,\"max_overlap_ratio\":%.4g,\"settle_steps\":%ld,\"settle_seconds\":%.6g,"
       "\"bytes_to_device_per_step\":%.6g,\"bytes_to_host_per_step\":%.6g,\"copies_per_step\":%.4g,"
-      "\"backend\":\"%s\",\"threads\":%d%s}\n",
+      "\"backend\":\"%s\",\"threads\":%d%s%s}\n",
       long(n), steps, seconds, n * double(steps) / seconds, sys.neighbors().rebuild_count() - rebuilds_before,
       2.0 * double(d.particle_contacts) / n, double(sys.neighbors().pair_count()) / n, d.kinetic_energy,
       d.max_overlap_ratio, settle, settle_seconds, double(copies.to_device_bytes) / double(steps),
       double(copies.to_host_bytes) / double(steps), double(copies.crossed_calls()) / double(steps), backend_name(),
-      backend_parallelism(), breakdown ? parts_json(sys.timings()).c_str() : "");
+      backend_parallelism(), breakdown ? "," : "",
+      breakdown ? bench::dem_parts_json(sys.timings(), seconds, steps).c_str() : "");
   return 0;
 }

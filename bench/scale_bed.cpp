@@ -22,6 +22,7 @@
 #include "core/device_memory.hpp"
 #include "core/memory_usage.hpp"
 #include "dem/dem_system.hpp"
+#include "dem_parts_json.hpp"
 #include "formats/checkpoint.hpp"
 
 using namespace winnow;
@@ -142,15 +143,11 @@ int time_dem(const std::string& tile_file, int copies, long warmup, long steps) 
       "\"seconds\":%.6g,\"step_seconds\":%.6g,\"ns_per_particle_step\":%.6g,\"setup_seconds\":%.4g,"
       "\"neighbor_list_rebuilds\":%ld,\"peak_resident_bytes\":%.0f,\"bytes_per_particle\":%.1f,"
       "\"device_bytes_per_particle\":%.1f,\"device_peak_bytes_per_particle\":%.1f,"
-      "\"copied_bytes_per_step\":%.4g,\"parts\":{"
-      "\"dem.neighbour_list\":{\"mean_seconds\":%.6g},\"dem.pair_forces\":{\"mean_seconds\":%.6g},"
-      "\"dem.wall_forces_and_sum\":{\"mean_seconds\":%.6g},\"dem.integration\":{\"mean_seconds\":%.6g},"
-      "\"other\":{\"mean_seconds\":%.6g}}}\n",
+      "\"copied_bytes_per_step\":%.4g,%s}\n",
       n, copies, steps, warmup, seconds, seconds * per, 1e9 * seconds / (n * double(steps)), setup,
       sys.neighbors().rebuild_count() - rebuilds, peak, peak / n, double(device_memory_use().in_use_bytes) / n,
       double(device_memory_use().peak_bytes) / n,
-      double(moved.to_device_bytes + moved.to_host_bytes) * per, t.neighbour_list * per, t.pair_forces * per,
-      t.wall_forces_and_sum * per, t.integration * per, (seconds - t.total()) * per);
+      double(moved.to_device_bytes + moved.to_host_bytes) * per, bench::dem_parts_json(t, seconds, steps).c_str());
   return 0;
 }
 
