@@ -204,6 +204,59 @@ TEST(CellLocator, CellsWithinARadiusFromTheHostMatchBruteForce) {
   }
 }
 
+// The ball in which a host stays nearest (nearest_cell_margin2), on a
+// perturbed 16^3 mesh, from the neighbour lists and from the tree alone,
+// for 4,000 points in and around it: sound — 8 points at 0.999 of the
+// margin from each (6 along the axes, one toward the second-nearest centre,
+// one at random) all have the host as their brute-force nearest — and
+// tight: the margin is the exact half-gap (|q - x_2| - |q - x_host|) / 2 to
+// 1e-8 (the 1e-9 shrink and rounding) wherever the second-nearest centre is
+// in the host's list: 2,765 of the 2,768 points inside the mesh's cells
+// when this was written (asserted for 99 %); outside them (up to a cell
+// beyond) the list's reach bounds it, smaller but still sound (85 % of all
+// 4,000 points tight, the margin 0.87 of the half-gap on average).
+// Halving the gap is what makes it sound: a full gap fails the 0.999
+// points toward the second centre.
+TEST(CellLocator, HostStaysNearestWithinItsMargin) {
+  std::mt19937_64 rng(17);
+  const std::vector<Vec3> centres = perturbed_centres(16, rng);
+  const CellLocator locator(centres);
+  std::uniform_real_distribution<double> u(-1.0, 17.0), unit(-1.0, 1.0);
+  for (const CellLocatorView& t : {locator.host_view(), locator.tree_only_host_view()}) {
+    int tight = 0, inside_n = 0;
+    const int n = 4000;
+    for (int q = 0; q < n; ++q) {
+      const Vec3 x{u(rng), u(rng), u(rng)};
+      const int host = brute_force_nearest(centres, x);
+      const double d1 = norm(x - centres[std::size_t(host)]);
+      int second = -1;
+      double d2 = 1e300;
+      for (std::size_t c = 0; c < centres.size(); ++c)
+        if (int(c) != host && norm(x - centres[c]) < d2) {
+          d2 = norm(x - centres[c]);
+          second = int(c);
+        }
+      const double m2 = nearest_cell_margin2(t, x, host, d1 * d1);
+      ASSERT_GE(m2, 0.0);
+      const double m = std::sqrt(m2), exact = 0.5 * (d2 - d1);
+      ASSERT_LE(m, exact * (1.0 + 1e-12)) << "point " << q;
+      const bool inside = x.x > 0 && x.x < 16 && x.y > 0 && x.y < 16 && x.z > 0 && x.z < 16;
+      inside_n += inside;
+      tight += inside && m >= exact * (1.0 - 1e-8);
+      const Vec3 toward = centres[std::size_t(second)] - x;
+      const Vec3 random{unit(rng), unit(rng), unit(rng)};
+      for (const Vec3& dir : {Vec3{1, 0, 0}, Vec3{-1, 0, 0}, Vec3{0, 1, 0}, Vec3{0, -1, 0}, Vec3{0, 0, 1},
+                              Vec3{0, 0, -1}, toward, random}) {
+        const Vec3 y = x + (0.999 * m / norm(dir)) * dir;
+        ASSERT_EQ(brute_force_nearest(centres, y), host) << "point " << q;
+      }
+    }
+    std::printf("%s: the margin is the exact half-gap at %d of the %d points inside the mesh\n",
+                t.near_cell ? "neighbour lists" : "tree alone", tight, inside_n);
+    EXPECT_GE(tight, 0.99 * inside_n);
+  }
+}
+
 // Refuses what it cannot search.
 TEST(CellLocator, RefusesNoCellsAndNonFiniteCentres) {
   EXPECT_THROW(CellLocator(std::vector<Vec3>{}), std::invalid_argument);

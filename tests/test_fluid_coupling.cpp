@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <random>
 
@@ -320,4 +321,132 @@ TEST(FluidCoupling, HostCellsFollowTheParticlesThroughARebuild) {
     distinct += after.host_cell[k] != after.host_cell[0];
   }
   EXPECT_GT(distinct, 100);  // the spheres are spread over the 64 cells
+}
+
+namespace {
+
+bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+
+// A fluid at rest on `mesh`, as the fluid force reads it.
+struct RestingFluid {
+  DeviceArray<Vec3> centre, velocity, pressure_gradient;
+  DeviceArray<Mat3> gradient;
+  DeviceArray<double> void_fraction;
+  explicit RestingFluid(const FluidMesh& mesh) {
+    centre.assign(mesh.centres);
+    velocity.assign(std::vector<Vec3>(mesh.size(), Vec3{0, 0, 0}));
+    pressure_gradient.assign(std::vector<Vec3>(mesh.size(), Vec3{0, 0, -11.8}));
+    Mat3 zero;
+    for (double& g : zero.m) g = 0.0;
+    gradient.assign(std::vector<Mat3>(mesh.size(), zero));
+    void_fraction.assign(std::vector<double>(mesh.size(), 0.6));
+  }
+  FluidForceInputs inputs(const CellLocator& locator) const {
+    FluidForceInputs in;
+    in.cells = locator.view();
+    in.fluid = FluidFieldView{centre.data(), velocity.data(), gradient.data(), pressure_gradient.data(), 1.2, 1.8e-5};
+    in.cell_void_fraction = void_fraction.data();
+    return in;
+  }
+};
+
+}  // namespace
+
+// The host search skipped inside each particle's margin
+// (nearest_cell_margin2): 1,000 spheres at 0.5 m/s through an 8^3 mesh of
+// 5 mm cells, bouncing off its box, 50 um a step for 300 steps (about 3
+// cells each), one sphere in fifty re-entering unseeded (host -1) every 25
+// steps. At every step every host is the brute-force nearest centre, while
+// most particles were not searched (their anchor is not where they are):
+// 81 % when this was written, asserted above 75 % (a sphere 1 % of a cell
+// from its last search is inside its margin unless it is that near a face);
+// and the hosts change, thousands of times, so a stale host could not pass.
+TEST(FluidCoupling, HostsKeptInsideTheirMarginsAreTheNearestCentres) {
+  const FluidMesh mesh = cube_mesh(8, 0.005);
+  const CellLocator locator(mesh.centres);
+  const RestingFluid fluid(mesh);
+  std::mt19937_64 rng(23);
+  std::uniform_real_distribution<double> at(0.0, 0.04), dir(-1.0, 1.0);
+  HostParticles h;
+  for (int k = 0; k < 1000; ++k) {
+    Vec3 v{dir(rng), dir(rng), dir(rng)};
+    h.add({at(rng), at(rng), at(rng)}, (0.5 / norm(v)) * v, 1e-4, 2500.0, 0, k);
+  }
+  Particles p;
+  p.upload(h);
+  ParticleFluidForces out;
+  long searched = 0, kept = 0, changes = 0;
+  std::vector<int> last;
+  for (int step = 0; step < 300; ++step) {
+    FluidForceInputs in = fluid.inputs(locator);
+    if (step > 0) {
+      in.previous_host = out.host_cell.data();
+      in.host_anchor = out.host_anchor.data();
+      in.host_margin2 = out.host_margin2.data();
+    }
+    compute_fluid_forces(p, in, out);
+    const std::vector<int> host = out.host_cell.to_host();
+    const std::vector<Vec3> anchor = out.host_anchor.to_host();
+    for (std::size_t i = 0; i < h.size(); ++i) {
+      int nearest = 0;
+      for (std::size_t c = 1; c < mesh.size(); ++c)
+        if (norm2(mesh.centres[c] - h.pos[i]) < norm2(mesh.centres[std::size_t(nearest)] - h.pos[i])) nearest = int(c);
+      ASSERT_EQ(host[i], nearest) << "step " << step << " sphere " << i;
+      if (step > 0) {
+        const bool moved_anchor = anchor[i].x == h.pos[i].x && anchor[i].y == h.pos[i].y && anchor[i].z == h.pos[i].z;
+        (moved_anchor ? searched : kept) += 1;
+        changes += host[i] != last[i];
+      }
+    }
+    last = host;
+    // Drift 50 um, bounce off the box, and unseed one in fifty now and then.
+    std::vector<int> seed = host;
+    for (std::size_t i = 0; i < h.size(); ++i) {
+      Vec3& x = h.pos[i];
+      Vec3& v = h.vel[i];
+      x += 1e-4 * v;
+      if (x.x < 0.0 || x.x > 0.04) v.x = -v.x;
+      if (x.y < 0.0 || x.y > 0.04) v.y = -v.y;
+      if (x.z < 0.0 || x.z > 0.04) v.z = -v.z;
+      if (step % 25 == 24 && i % 50 == 0) seed[i] = -1;
+    }
+    p.pos.assign(h.pos);
+    out.host_cell.assign(seed);
+  }
+  std::printf("%ld host searches skipped, %ld made, %ld host changes\n", kept, searched, changes);
+  EXPECT_GT(kept, 3 * searched);
+  EXPECT_GT(changes, 2000);
+}
+
+// A sub-step without the record writes the same external force and leaves
+// the record (drag, K, u_p, ε) as the last recorded evaluation left it.
+TEST(FluidCoupling, UnrecordedEvaluationWritesOnlyTheForce) {
+  const FluidMesh mesh = cube_mesh(4, 0.01);
+  const CellLocator locator(mesh.centres);
+  const RestingFluid fluid(mesh);
+  std::mt19937_64 rng(29);
+  std::uniform_real_distribution<double> at(0.0, 0.04), speed(-0.3, 0.3);
+  HostParticles h;
+  for (int k = 0; k < 500; ++k) h.add({at(rng), at(rng), at(rng)}, {speed(rng), speed(rng), speed(rng)}, 1e-4, 2500.0, 0, k);
+  Particles recorded, unrecorded;
+  recorded.upload(h);
+  unrecorded.upload(h);
+  ParticleFluidForces a, b;
+  compute_fluid_forces(unrecorded, fluid.inputs(locator), b);
+  const std::vector<Vec3> drag_before = b.drag_force.to_host();
+  const std::vector<double> k_before = b.drag_coefficient.to_host();
+  for (Vec3& v : h.vel) v = -2.0 * v;  // another slip: another drag
+  recorded.vel.assign(h.vel);
+  unrecorded.vel.assign(h.vel);
+  compute_fluid_forces(recorded, fluid.inputs(locator), a);
+  FluidForceInputs quiet = fluid.inputs(locator);
+  quiet.record = false;
+  compute_fluid_forces(unrecorded, quiet, b);
+  EXPECT_TRUE(same_bits(unrecorded.ext_force.to_host(), recorded.ext_force.to_host()));
+  EXPECT_EQ(b.host_cell.to_host(), a.host_cell.to_host());
+  EXPECT_TRUE(same_bits(b.drag_force.to_host(), drag_before));
+  EXPECT_EQ(b.drag_coefficient.to_host(), k_before);
+  EXPECT_FALSE(same_bits(a.drag_force.to_host(), drag_before));
 }

@@ -144,8 +144,12 @@ void CellCoupling::accumulate(CellCouplingMode mode, const Particles& p, const P
       accumulate_sampling_sphere(forces);
     } else {
       // The fluid force has just found each particle's host cell: it seeds
-      // the search for the nearest centre here (same answer, ties aside).
-      share_normalisation(box, forces.host_cell.size() == n ? forces.host_cell.data() : nullptr);
+      // the search for the nearest centre here (same answer, ties aside),
+      // and with its margin decides it without a search.
+      const bool seeded = forces.host_cell.size() == n;
+      const bool margins = seeded && forces.host_anchor.size() == n && forces.host_margin2.size() == n;
+      share_normalisation(box, seeded ? forces.host_cell.data() : nullptr,
+                          margins ? forces.host_anchor.data() : nullptr, margins ? forces.host_margin2.data() : nullptr);
       accumulate_particle_shares(forces);
     }
     device_synchronize("cell coupling");
@@ -237,7 +241,8 @@ ShareImages CellCoupling::share_images(const PeriodicBox& box) const {
 // Pass 1, one sorted slot per thread: the particle's support h² (from its
 // nearest cell), Σ_c W over its pairs and how many pairs it has (one, its
 // nearest cell, for a particle whose support holds no centre).
-void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed) {
+void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed, const Vec3* anchor,
+                                       const double* margin2) {
   const std::size_t n = bins_.size();
   support2_.resize(n);
   norm_.resize(n);
@@ -256,9 +261,11 @@ void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed) 
   int* count_of = pair_count_.data();
   parallel_for(n, [=] WINNOW_HD(std::size_t k) {
     const Vec3 x = view.pos[k];  // wrapped, exactly as the bins hand it out
-    const int s = seed ? seed[view.index[k]] : -1;
+    const int i = view.index[k];
+    const int s = seed ? seed[i] : -1;
     const int guess = s >= 0 && s < cells ? s : -1;
-    const int host = nearest_cell(tree, x, guess, guess >= 0 ? centres[guess] : Vec3{}).cell;
+    const bool kept = guess >= 0 && margin2 && norm2(x - anchor[i]) < margin2[i];
+    const int host = kept ? guess : nearest_cell(tree, x, guess, guess >= 0 ? centres[guess] : Vec3{}).cell;
     const double h = ratio * length[host];
     const double h2 = h * h;
     double z = 0.0;

@@ -156,7 +156,11 @@ class CellCoupling {
   void accumulate_sampling_sphere(const ParticleFluidForces& forces);
   // `seed`: each particle's host cell from its fluid force (input order,
   // -1 for none), where the nearest-centre search starts; null: none.
-  void share_normalisation(const PeriodicBox& box, const int* seed);
+  // `anchor`, `margin2` (both or neither, with seed): the fluid force's ball
+  // about each anchor in which the seed stays the nearest centre
+  // (nearest_cell_margin2): a particle inside it is not searched.
+  void share_normalisation(const PeriodicBox& box, const int* seed, const Vec3* anchor = nullptr,
+                           const double* margin2 = nullptr);
   void list_share_pairs(const PeriodicBox& box);
   void accumulate_particle_shares(const ParticleFluidForces& forces);
   void finish_average(CellCouplingResult& out) const;

@@ -168,6 +168,40 @@ WINNOW_HD_INLINE NearestCell nearest_cell(const CellLocatorView& t, Vec3 q, int 
   return best;
 }
 
+// The squared radius m² of a ball around q inside which `host`, q's nearest
+// centre at squared distance d1_2, stays the strictly nearest: with d1 =
+// |q - x_host| and d2 a lower bound on |q - x_p| for every other centre p,
+// a point x with |x - q| < m = (d2 - d1) / 2 has |x - x_host| < d1 + m =
+// d2 - m < |x - x_p| (triangle inequality). So a particle that has moved
+// less than m since its host was found has the same host, and its search can
+// be skipped. d2 comes from the host's neighbour list (sorted by distance
+// from x_host, and |q - x_p| >= |x_p - x_host| - d1 bounds the rest of it
+// and everything past its reach), or, without lists, from a search that
+// excludes the host. 0 when no such ball is known (q equidistant from two
+// centres); shrunk by 1e-9 (as clear2) so rounding cannot admit a point
+// that is in fact nearer to another centre.
+WINNOW_HD_INLINE double nearest_cell_margin2(const CellLocatorView& t, Vec3 q, int host, double d1_2) {
+  const double d1 = sqrt(d1_2);
+  double d2 = 1e300;
+  if (t.near_cell) {
+    const Vec3 xh = t.centre[host];
+    bool all_listed = true;
+    for (int k = host * t.near_count; k < (host + 1) * t.near_count; ++k) {
+      const Vec3 p = t.centre[t.near_cell[k]];
+      if (sqrt(norm2(p - xh)) - d1 >= d2) {  // it and all after it are at least d2 from q
+        all_listed = false;
+        break;
+      }
+      d2 = fmin(d2, sqrt(norm2(q - p)));
+    }
+    if (all_listed) d2 = fmin(d2, sqrt(t.near_reach2[host]) - d1);  // the centres past the list's reach
+  } else {
+    d2 = sqrt(nearest_cell(t, q, -1, Vec3{}, host).distance2);
+  }
+  const double m = 0.5 * (d2 - d1);
+  return m > 0.0 ? m * m * (1.0 - 1e-9) : 0.0;
+}
+
 // exact_distance2 (core/exact_math.hpp): on the device with explicitly
 // rounded operations, so two passes that test the same pair against the
 // same radius agree on it bit for bit.

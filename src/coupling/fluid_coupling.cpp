@@ -29,11 +29,15 @@ FluidCoupling::FluidCoupling(DemSystem& dem, const CouplingSettings& settings)
   // The host cells seed the next search: they follow their particles
   // through re-sorts, removals and insertions (new ones start unseeded).
   dem_.particles().attach(&forces_.host_cell);
+  dem_.particles().attach(&forces_.host_anchor);
+  dem_.particles().attach(&forces_.host_margin2);
 }
 
 FluidCoupling::~FluidCoupling() {
   dem_.set_force_hook({});
   dem_.particles().detach(&forces_.host_cell);
+  dem_.particles().detach(&forces_.host_anchor);
+  dem_.particles().detach(&forces_.host_margin2);
 }
 
 void FluidCoupling::set_mesh(const FluidMesh& mesh, double fluid_time_step) {
@@ -42,6 +46,7 @@ void FluidCoupling::set_mesh(const FluidMesh& mesh, double fluid_time_step) {
   mesh_ = mesh;
   cells_.set_mesh(mesh);  // builds the host-cell locator that both use
   have_fluid_ = false;
+  forget_host_margins();
   if (restored_) {
     // The hosts only seed the cell search, but must be cells of this mesh.
     std::vector<int> host = forces_.host_cell.to_host();
@@ -80,7 +85,15 @@ void FluidCoupling::restore(const FluidForceState& f) {
   forces_.fluid_velocity.assign(f.fluid_velocity);
   forces_.drag_coefficient.assign(f.drag_coefficient);
   forces_.void_fraction.assign(f.void_fraction);
+  forget_host_margins();  // not in a checkpoint: the first evaluation searches
   restored_ = true;
+}
+
+// The hosts' margins hold only for the hosts they were found with: empty,
+// the next evaluation searches every particle's host and lists them anew.
+void FluidCoupling::forget_host_margins() {
+  forces_.host_anchor.resize(0);
+  forces_.host_margin2.resize(0);
 }
 
 void FluidCoupling::set_time_step(double fluid_time_step) {
@@ -109,6 +122,7 @@ void FluidCoupling::zero_forces() {
   }
   forces_.host_cell.resize(n);
   forces_.host_cell.fill_zero();
+  forget_host_margins();
 }
 
 void FluidCoupling::evaluate_cells() {
@@ -143,9 +157,15 @@ void FluidCoupling::set_fluid(const FluidState& state) {
 void FluidCoupling::advance() {
   if (!have_fluid_) throw std::logic_error("FluidCoupling::advance before set_fluid");
   cells_.reset();
+  struct RecordAgain {  // however the loop ends, other evaluations record
+    bool& record;
+    ~RecordAgain() { record = true; }
+  } again{record_forces_};
   for (int k = 0; k < substeps_; ++k) {
-    dem_.step();  // the force hook evaluates forces_ at this sub-step's positions
-    if (settings_.average_over_substeps || k == substeps_ - 1) accumulate_cells();
+    const bool cell_pass = settings_.average_over_substeps || k == substeps_ - 1;
+    record_forces_ = cell_pass;  // the record is read by the cell pass only
+    dem_.step();                 // the force hook evaluates forces_ at this sub-step's positions
+    if (cell_pass) accumulate_cells();
   }
   cells_.average(cells_out_);
 }
@@ -167,8 +187,16 @@ void FluidCoupling::evaluate_particle_forces() {
   in.fluid = FluidFieldView{cells_.locator().centres().data(), velocity_.data(), velocity_gradient_.data(), pressure_gradient_.data(),
                             state_.density, state_.viscosity};
   in.drag = settings_.drag;
+  in.record = record_forces_;
   // The last hosts seed the search (-1 for a particle inserted since).
-  if (forces_.host_cell.size() == dem_.particles().size()) in.previous_host = forces_.host_cell.data();
+  const std::size_t n = dem_.particles().size();
+  if (forces_.host_cell.size() == n) {
+    in.previous_host = forces_.host_cell.data();
+    if (forces_.host_anchor.size() == n && forces_.host_margin2.size() == n) {
+      in.host_anchor = forces_.host_anchor.data();
+      in.host_margin2 = forces_.host_margin2.data();
+    }
+  }
   timed(timing_, timings_.fluid_force, [&] { compute_fluid_forces(dem_.particles(), in, forces_); });
   ++timings_.force_evaluations;
 }

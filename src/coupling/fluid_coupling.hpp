@@ -114,6 +114,7 @@ class FluidCoupling {
  private:
   void update_void_fractions();
   void zero_forces();
+  void forget_host_margins();
   void accumulate_cells();
 
   DemSystem& dem_;
@@ -121,6 +122,7 @@ class FluidCoupling {
   double particle_dt_ = 0.0;  // the DEM's own step, before sub-stepping
   double fluid_dt_ = 0.0;
   int substeps_ = 0;
+  bool record_forces_ = true;  // false on the sub-steps no cell pass follows
   FluidMesh mesh_;
   bool have_fluid_ = false;
   bool restored_ = false;  // forces_ came from a checkpoint (restore)

@@ -22,13 +22,30 @@ struct FluidForceInputs {
   const double* void_fraction = nullptr;
   const double* cell_void_fraction = nullptr;
   // Optional per particle: a cell index to start the host search from (the
-  // previous host), each in [0, cells).
+  // previous host), each in [0, cells), or -1 (none: a new particle).
   const int* previous_host = nullptr;
+  // Optional, with previous_host: where each particle's host was last
+  // searched for and the squared radius of the ball about it in which that
+  // host stays the nearest centre (nearest_cell_margin2). A particle still
+  // inside its ball keeps its host without a search: the same host the
+  // search would find (it is the strictly nearest), so the results do not
+  // change. Both or neither.
+  const Vec3* host_anchor = nullptr;
+  const double* host_margin2 = nullptr;
+  // false: only the external force and the hosts (with their margins) are
+  // written; the record of ParticleFluidForces below (drag, K, u_p, ε) keeps
+  // the last recorded evaluation's, size included. For the DEM sub-steps
+  // after which nothing reads the record (the cell pass reads the last
+  // one's): 64 bytes a particle not written.
+  bool record = true;
 };
 
-// Per-particle results of one evaluation, in the particles' current order.
+// Per-particle results of one evaluation, in the particles' current order
+// (the record: of the last evaluation with `record` set).
 struct ParticleFluidForces {
   DeviceArray<int> host_cell;
+  DeviceArray<Vec3> host_anchor;        // where host_cell was last searched for
+  DeviceArray<double> host_margin2;     // the ball about host_anchor where it stays the host
   DeviceArray<Vec3> drag_force;         // K (u_p - v_p)
   DeviceArray<double> drag_coefficient; // K, kg/s
   DeviceArray<Vec3> fluid_velocity;     // u_p

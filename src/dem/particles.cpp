@@ -132,20 +132,49 @@ void Particles::append(const HostParticles& h) {
   mass.append(h.mass);
   material.append(h.material);
   id.append(h.id);
-  for (DeviceArray<int>* a : attached_.list)
+  for (DeviceArray<int>* a : attached_.ints)
     if (!a->empty()) a->append(std::vector<int>(h.size(), -1));
+  for (DeviceArray<double>* a : attached_.doubles)
+    if (!a->empty()) a->append(std::vector<double>(h.size(), 0.0));
+  for (DeviceArray<Vec3>* a : attached_.vectors)
+    if (!a->empty()) a->append(std::vector<Vec3>(h.size(), Vec3{0, 0, 0}));
 }
 
 void Particles::hold_external_force() { hold_zero(ext_force, size()); }
 void Particles::hold_external_torque() { hold_zero(ext_torque, size()); }
 
-void Particles::attach(DeviceArray<int>* a) {
-  if (std::find(attached_.list.begin(), attached_.list.end(), a) == attached_.list.end()) attached_.list.push_back(a);
+namespace {
+
+template <class T>
+void attach_to(std::vector<DeviceArray<T>*>& list, DeviceArray<T>* a) {
+  if (std::find(list.begin(), list.end(), a) == list.end()) list.push_back(a);
 }
 
-void Particles::detach(DeviceArray<int>* a) {
-  attached_.list.erase(std::remove(attached_.list.begin(), attached_.list.end(), a), attached_.list.end());
+template <class T>
+void detach_from(std::vector<DeviceArray<T>*>& list, DeviceArray<T>* a) {
+  list.erase(std::remove(list.begin(), list.end(), a), list.end());
 }
+
+template <class T>
+void truncate_attached(const std::vector<DeviceArray<T>*>& list, std::size_t n) {
+  for (DeviceArray<T>* a : list)
+    if (!a->empty()) a->resize(n);
+}
+
+template <class T>
+void permute_attached(const std::vector<DeviceArray<T>*>& list, const int* order, std::size_t n) {
+  for (DeviceArray<T>* a : list)
+    if (a->size() == n) permute_in_place(*a, order);
+}
+
+}  // namespace
+
+void Particles::attach(DeviceArray<int>* a) { attach_to(attached_.ints, a); }
+void Particles::attach(DeviceArray<double>* a) { attach_to(attached_.doubles, a); }
+void Particles::attach(DeviceArray<Vec3>* a) { attach_to(attached_.vectors, a); }
+void Particles::detach(DeviceArray<int>* a) { detach_from(attached_.ints, a); }
+void Particles::detach(DeviceArray<double>* a) { detach_from(attached_.doubles, a); }
+void Particles::detach(DeviceArray<Vec3>* a) { detach_from(attached_.vectors, a); }
 
 void Particles::truncate(std::size_t n) {
   for (DeviceArray<Vec3>* a : {&pos, &vel, &omega, &force, &torque}) a->resize(n);
@@ -155,8 +184,9 @@ void Particles::truncate(std::size_t n) {
   mass.resize(n);
   material.resize(n);
   id.resize(n);
-  for (DeviceArray<int>* a : attached_.list)
-    if (!a->empty()) a->resize(n);
+  truncate_attached(attached_.ints, n);
+  truncate_attached(attached_.doubles, n);
+  truncate_attached(attached_.vectors, n);
 }
 
 void Particles::permute(const DeviceArray<int>& order) {
@@ -170,8 +200,9 @@ void Particles::permute(const DeviceArray<int>& order) {
   permute_in_place(material, o);
   permute_in_place(id, o);
   const std::size_t n = pos.size();
-  for (DeviceArray<int>* a : attached_.list)
-    if (a->size() == n) permute_in_place(*a, o);
+  permute_attached(attached_.ints, o, n);
+  permute_attached(attached_.doubles, o, n);
+  permute_attached(attached_.vectors, o, n);
 }
 
 }  // namespace winnow

@@ -48,11 +48,14 @@ struct HostParticles {
 // not present): ids need not be dense.
 std::vector<std::size_t> index_by_id(const std::vector<std::int64_t>& ids);
 
-// Per-particle int arrays owned elsewhere (a coupling's host cells) that
-// must follow the particles through every re-sort, removal and insertion.
-// A copy of a Particles does not carry them (its owner did not attach to it).
+// Per-particle arrays owned elsewhere (a coupling's host cells and their
+// margins) that must follow the particles through every re-sort, removal
+// and insertion. A copy of a Particles does not carry them (its owner did
+// not attach to it).
 struct AttachedArrays {
-  std::vector<DeviceArray<int>*> list;
+  std::vector<DeviceArray<int>*> ints;
+  std::vector<DeviceArray<double>*> doubles;
+  std::vector<DeviceArray<Vec3>*> vectors;
   AttachedArrays() = default;
   AttachedArrays(const AttachedArrays&) {}
   AttachedArrays& operator=(const AttachedArrays&) { return *this; }
@@ -78,10 +81,15 @@ class Particles {
   // Adds particles at the end.
   void append(const HostParticles& h);
   // Keeps `a` (same length as the particles, or empty) in step with the
-  // particles: permuted, truncated and extended (with -1) as they are.
-  // The caller detaches it before it goes away.
+  // particles: permuted, truncated and extended as they are (appended
+  // particles get -1 in an int array, zero in the others). The caller
+  // detaches it before it goes away.
   void attach(DeviceArray<int>* a);
+  void attach(DeviceArray<double>* a);
+  void attach(DeviceArray<Vec3>* a);
   void detach(DeviceArray<int>* a);
+  void detach(DeviceArray<double>* a);
+  void detach(DeviceArray<Vec3>* a);
 
   DeviceArray<Vec3> pos, vel, omega, force, torque;
   DeviceArray<Vec3> ext_force, ext_torque;  // empty (zero) or one per particle
