@@ -321,8 +321,13 @@ TEST(CellCoupling, ConservationOnANonUniformMesh) {
 }
 
 // The shares mode against a brute-force evaluation of its definition, on a
-// small non-uniform mesh with particles inside, on and beyond its boundary.
-TEST(CellCoupling, ParticleSharesMatchBruteForce) {
+// small non-uniform mesh with particles inside, on and beyond its boundary,
+// at support ratios 0.9 (at most a few cells a particle: the second pass
+// reuses the first's walk) and 2.5 (over a hundred: more than the 16 pairs
+// kept between the passes, so it walks again; asserted from brute force).
+class ParticleSharesAtRatio : public ::testing::TestWithParam<double> {};
+
+TEST_P(ParticleSharesAtRatio, MatchBruteForce) {
   Rng rng(77);
   const Mesh mesh = mesh_from_faces(random_faces(6, 0.4, rng), random_faces(5, 0.4, rng), random_faces(7, 0.4, rng));
   std::vector<Vec3> pos;
@@ -338,7 +343,7 @@ TEST(CellCoupling, ParticleSharesMatchBruteForce) {
   radius.push_back(0.1);
   Bed bed;
   make_bed(bed, pos, radius, rng);
-  const double ratio = 0.9;
+  const double ratio = GetParam();
   CellCoupling coupling(CellCouplingSettings{ratio});
   coupling.set_mesh(mesh.centres, mesh.volumes);
   CellCouplingResult result;
@@ -347,6 +352,13 @@ TEST(CellCoupling, ParticleSharesMatchBruteForce) {
 
   std::size_t fallbacks = 0;
   const auto w = brute_force_shares(mesh, pos, ratio, fallbacks);
+  std::size_t most = 0;
+  for (const auto& pairs : w) most = std::max(most, pairs.size());
+  if (ratio < 1.0) {
+    EXPECT_LE(most, 16u);
+  } else {
+    EXPECT_GT(most, 16u);
+  }
   struct Sums {
     double solid = 0.0, k = 0.0;
     Vec3 f, kv, ku;
@@ -362,7 +374,7 @@ TEST(CellCoupling, ParticleSharesMatchBruteForce) {
       e.ku += wc * bed.k[p] * bed.u[p];
     }
   EXPECT_EQ(coupling.fallback_particles(), fallbacks);
-  EXPECT_GE(fallbacks, 1u);
+  EXPECT_GE(fallbacks, 1u);  // the one far outside
   double worst = 0.0;
   for (std::size_t c = 0; c < mesh.volumes.size(); ++c) {
     const double v = mesh.volumes[c];
@@ -382,8 +394,11 @@ TEST(CellCoupling, ParticleSharesMatchBruteForce) {
       EXPECT_EQ(norm(h.particle_velocity[c]), 0.0) << c;
     }
   }
-  std::printf("  brute force: %zu fallback particles, largest |Δε| %.2e\n", fallbacks, worst);
+  std::printf("  brute force: %zu fallback particles, up to %zu cells a particle, largest |Δε| %.2e\n", fallbacks,
+              most, worst);
 }
+
+INSTANTIATE_TEST_SUITE_P(CellCoupling, ParticleSharesAtRatio, ::testing::Values(0.9, 2.5));
 
 // The sampling-sphere mode against a brute-force evaluation of Eqs. 10-12
 // over every particle, on a non-uniform mesh with particles of mixed sizes

@@ -15,6 +15,10 @@ namespace winnow {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+// The pairs a particle may have for its walk to be kept between the two
+// passes (more walk again): particle_shares at support ratio 1 on a cubic
+// mesh gives 8 on average (the centres within 1.24 cells), rarely over 14.
+constexpr int kKeptSharePairs = 16;
 // Searches reach this much (relative) beyond the exact radius, so that the
 // bins' own rounding (which bin a particle on a bin face went to) can never
 // hide a particle that the exact pair test accepts.
@@ -240,7 +244,8 @@ ShareImages CellCoupling::share_images(const PeriodicBox& box) const {
 
 // Pass 1, one sorted slot per thread: the particle's support h² (from its
 // nearest cell), Σ_c W over its pairs and how many pairs it has (one, its
-// nearest cell, for a particle whose support holds no centre).
+// nearest cell, for a particle whose support holds no centre); the first
+// kKeptSharePairs pairs kept for pass 2.
 void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed, const Vec3* anchor,
                                        const double* margin2) {
   const std::size_t n = bins_.size();
@@ -248,6 +253,10 @@ void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed, 
   norm_.resize(n);
   host_.resize(n);
   pair_count_.resize(n);
+  kept_cell_.resize(n * kKeptSharePairs);
+  kept_kernel_.resize(n * kKeptSharePairs);
+  int* kept_cell = kept_cell_.data();
+  double* kept_kernel = kept_kernel_.data();
   const ParticleBinsView view = bins_.view();
   const CellLocatorView tree = locator_.view();
   const Vec3* centres = locator_.centres().data();
@@ -270,8 +279,13 @@ void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed, 
     const double h2 = h * h;
     double z = 0.0;
     int pairs = 0;
-    for_each_share_pair(tree, x, host, h2, im, [&](int, double d2) {
-      z += share_kernel(d2, h2);
+    for_each_share_pair(tree, x, host, h2, im, [&](int cell, double d2) {
+      const double w = share_kernel(d2, h2);
+      if (pairs < kKeptSharePairs) {
+        kept_cell[std::size_t(pairs) * n + k] = cell;
+        kept_kernel[std::size_t(pairs) * n + k] = w;
+      }
+      z += w;
       ++pairs;
     });
     support2[k] = h2;
@@ -284,7 +298,9 @@ void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed, 
 }
 
 // Pass 2: the pairs with their weights w = W / Σ W (or 1 for a fallback to
-// the nearest cell), slot by slot; then sorted by cell (stable, so each
+// the nearest cell), slot by slot, from pass 1's kept pairs (the same
+// cells in the same order with the same W: the same bits as a second walk)
+// or, for a particle with more, from a second walk; then sorted by cell (stable, so each
 // cell's pairs stay in slot order) and each cell's run marked. Each cell
 // then sums its own pairs in that fixed order: no atomics, and the same
 // result for any thread count.
@@ -308,6 +324,8 @@ void CellCoupling::list_share_pairs(const PeriodicBox& box) {
   int* slot = pair_slot_.data();
   double* weight = pair_weight_.data();
   const int* count_of = pair_count_.data();
+  const int* kept_cell = kept_cell_.data();
+  const double* kept_kernel = kept_kernel_.data();
   int* disagree = fill_mismatch_.data();
   // Each slot's pairs stay inside its row; a row not filled exactly (the
   // passes share exact_distance2, so a back end would have rounded the
@@ -327,6 +345,8 @@ void CellCoupling::list_share_pairs(const PeriodicBox& box) {
     };
     if (!(z > 0.0)) {
       emit(host_of[k], 1.0);
+    } else if (count_of[k] <= kKeptSharePairs) {  // the first pass's walk, kept: w = W / Σ W as below
+      for (int j = 0; j < count_of[k]; ++j) emit(kept_cell[std::size_t(j) * n + k], kept_kernel[std::size_t(j) * n + k] / z);
     } else {
       for_each_share_pair(tree, view.pos[k], host_of[k], h2, im,
                           [&](int cell, double d2) { emit(cell, share_kernel(d2, h2) / z); });

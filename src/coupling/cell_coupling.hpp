@@ -51,7 +51,8 @@
 // sampling_sphere: every cell sums its own particles in a fixed order (bins
 // z, y, x, each bin in sorted order). particle_shares: each particle finds
 // its (cell, image) pairs in the tree's fixed order and sums its own
-// normalisation; a second pass lists the pairs with their weights, a stable
+// normalisation, keeping up to 16 of them; a second pass lists the pairs
+// with their weights (from the kept ones, or walking again), a stable
 // sort groups them by cell (in slot order within a cell), and every cell sums
 // its own run. Both passes test each pair with the same expression
 // (exact_distance2 < h_p²) against the same h_p², so they agree on every
@@ -177,6 +178,11 @@ class CellCoupling {
   // the number of its (cell, image) pairs and where they start.
   DeviceArray<double> support2_, norm_;
   DeviceArray<int> host_, pair_count_, pair_start_;
+  // The first pass's pairs, kept for the second so that a particle with up
+  // to kKeptSharePairs of them is walked once: pair j of slot k at j n + k
+  // (consecutive slots side by side: coalesced on a GPU), its cell and W.
+  DeviceArray<int> kept_cell_;
+  DeviceArray<double> kept_kernel_;
   DeviceFlag fill_mismatch_;  // list_share_pairs disagreed with share_normalisation (never, with exact_math)
   // Per pair: cell (sorted), the pair's index before the sort, its slot and
   // weight w_pc; per cell the run [cell_pair_start, cell_pair_end) of the
