@@ -429,7 +429,8 @@ TEST(FluidCoupling, UnrecordedEvaluationWritesOnlyTheForce) {
   std::mt19937_64 rng(29);
   std::uniform_real_distribution<double> at(0.0, 0.04), speed(-0.3, 0.3);
   HostParticles h;
-  for (int k = 0; k < 500; ++k) h.add({at(rng), at(rng), at(rng)}, {speed(rng), speed(rng), speed(rng)}, 1e-4, 2500.0, 0, k);
+  for (int k = 0; k < 500; ++k)
+    h.add({at(rng), at(rng), at(rng)}, {speed(rng), speed(rng), speed(rng)}, 1e-4, 2500.0, 0, k);
   Particles recorded, unrecorded;
   recorded.upload(h);
   unrecorded.upload(h);

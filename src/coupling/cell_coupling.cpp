@@ -152,8 +152,9 @@ void CellCoupling::accumulate(CellCouplingMode mode, const Particles& p, const P
       // and with its margin decides it without a search.
       const bool seeded = forces.host_cell.size() == n;
       const bool margins = seeded && forces.host_anchor.size() == n && forces.host_margin2.size() == n;
-      share_normalisation(box, seeded ? forces.host_cell.data() : nullptr,
-                          margins ? forces.host_anchor.data() : nullptr, margins ? forces.host_margin2.data() : nullptr);
+      const int* seed = seeded ? forces.host_cell.data() : nullptr;
+      share_normalisation(box, seed, margins ? forces.host_anchor.data() : nullptr,
+                          margins ? forces.host_margin2.data() : nullptr);
       accumulate_particle_shares(forces);
     }
     device_synchronize("cell coupling");
@@ -273,8 +274,8 @@ void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed, 
     const int i = view.index[k];
     const int s = seed ? seed[i] : -1;
     const int guess = s >= 0 && s < cells ? s : -1;
-    const bool kept = guess >= 0 && margin2 && norm2(x - anchor[i]) < margin2[i];
-    const int host = kept ? guess : nearest_cell(tree, x, guess, guess >= 0 ? centres[guess] : Vec3{}).cell;
+    const bool inside_margin = guess >= 0 && margin2 && norm2(x - anchor[i]) < margin2[i];
+    const int host = inside_margin ? guess : nearest_cell(tree, x, guess, guess >= 0 ? centres[guess] : Vec3{}).cell;
     const double h = ratio * length[host];
     const double h2 = h * h;
     double z = 0.0;
@@ -300,10 +301,10 @@ void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed, 
 // Pass 2: the pairs with their weights w = W / Σ W (or 1 for a fallback to
 // the nearest cell), slot by slot, from pass 1's kept pairs (the same
 // cells in the same order with the same W: the same bits as a second walk)
-// or, for a particle with more, from a second walk; then sorted by cell (stable, so each
-// cell's pairs stay in slot order) and each cell's run marked. Each cell
-// then sums its own pairs in that fixed order: no atomics, and the same
-// result for any thread count.
+// or, for a particle with more, from a second walk; then sorted by cell
+// (stable, so each cell's pairs stay in slot order) and each cell's run
+// marked. Each cell then sums its own pairs in that fixed order: no
+// atomics, and the same result for any thread count.
 void CellCoupling::list_share_pairs(const PeriodicBox& box) {
   const std::size_t n = bins_.size();
   pair_start_.resize(n);
@@ -346,7 +347,7 @@ void CellCoupling::list_share_pairs(const PeriodicBox& box) {
     if (!(z > 0.0)) {
       emit(host_of[k], 1.0);
     } else if (count_of[k] <= kKeptSharePairs) {  // the first pass's walk, kept: w = W / Σ W as below
-      for (int j = 0; j < count_of[k]; ++j) emit(kept_cell[std::size_t(j) * n + k], kept_kernel[std::size_t(j) * n + k] / z);
+      for (std::size_t j = 0; j < std::size_t(count_of[k]); ++j) emit(kept_cell[j * n + k], kept_kernel[j * n + k] / z);
     } else {
       for_each_share_pair(tree, view.pos[k], host_of[k], h2, im,
                           [&](int cell, double d2) { emit(cell, share_kernel(d2, h2) / z); });
