@@ -329,12 +329,15 @@ bool same_bits(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
 }
 
-// A fluid at rest on `mesh`, as the fluid force reads it.
+// A fluid at rest on a cube mesh of n^3 cells of side h, with its host-cell
+// locator, as the fluid force reads it.
 struct RestingFluid {
+  FluidMesh mesh;
+  CellLocator locator;
   DeviceArray<Vec3> centre, velocity, pressure_gradient;
   DeviceArray<Mat3> gradient;
   DeviceArray<double> void_fraction;
-  explicit RestingFluid(const FluidMesh& mesh) {
+  RestingFluid(int n, double h) : mesh(cube_mesh(n, h)), locator(mesh.centres) {
     centre.assign(mesh.centres);
     velocity.assign(std::vector<Vec3>(mesh.size(), Vec3{0, 0, 0}));
     pressure_gradient.assign(std::vector<Vec3>(mesh.size(), Vec3{0, 0, -11.8}));
@@ -343,7 +346,7 @@ struct RestingFluid {
     gradient.assign(std::vector<Mat3>(mesh.size(), zero));
     void_fraction.assign(std::vector<double>(mesh.size(), 0.6));
   }
-  FluidForceInputs inputs(const CellLocator& locator) const {
+  FluidForceInputs inputs() const {
     FluidForceInputs in;
     in.cells = locator.view();
     in.fluid = FluidFieldView{centre.data(), velocity.data(), gradient.data(), pressure_gradient.data(), 1.2, 1.8e-5};
@@ -364,9 +367,8 @@ struct RestingFluid {
 // from its last search is inside its margin unless it is that near a face);
 // and the hosts change, thousands of times, so a stale host could not pass.
 TEST(FluidCoupling, HostsKeptInsideTheirMarginsAreTheNearestCentres) {
-  const FluidMesh mesh = cube_mesh(8, 0.005);
-  const CellLocator locator(mesh.centres);
-  const RestingFluid fluid(mesh);
+  const RestingFluid fluid(8, 0.005);
+  const FluidMesh& mesh = fluid.mesh;
   std::mt19937_64 rng(23);
   std::uniform_real_distribution<double> at(0.0, 0.04), dir(-1.0, 1.0);
   HostParticles h;
@@ -380,7 +382,7 @@ TEST(FluidCoupling, HostsKeptInsideTheirMarginsAreTheNearestCentres) {
   long searched = 0, kept = 0, changes = 0;
   std::vector<int> last;
   for (int step = 0; step < 300; ++step) {
-    FluidForceInputs in = fluid.inputs(locator);
+    FluidForceInputs in = fluid.inputs();
     if (step > 0) {
       in.previous_host = out.host_cell.data();
       in.host_anchor = out.host_anchor.data();
@@ -395,8 +397,8 @@ TEST(FluidCoupling, HostsKeptInsideTheirMarginsAreTheNearestCentres) {
         if (norm2(mesh.centres[c] - h.pos[i]) < norm2(mesh.centres[std::size_t(nearest)] - h.pos[i])) nearest = int(c);
       ASSERT_EQ(host[i], nearest) << "step " << step << " sphere " << i;
       if (step > 0) {
-        const bool moved_anchor = anchor[i].x == h.pos[i].x && anchor[i].y == h.pos[i].y && anchor[i].z == h.pos[i].z;
-        (moved_anchor ? searched : kept) += 1;
+        const bool searched_now = anchor[i].x == h.pos[i].x && anchor[i].y == h.pos[i].y && anchor[i].z == h.pos[i].z;
+        (searched_now ? searched : kept) += 1;
         changes += host[i] != last[i];
       }
     }
@@ -423,9 +425,7 @@ TEST(FluidCoupling, HostsKeptInsideTheirMarginsAreTheNearestCentres) {
 // A sub-step without the record writes the same external force and leaves
 // the record (drag, K, u_p, ε) as the last recorded evaluation left it.
 TEST(FluidCoupling, UnrecordedEvaluationWritesOnlyTheForce) {
-  const FluidMesh mesh = cube_mesh(4, 0.01);
-  const CellLocator locator(mesh.centres);
-  const RestingFluid fluid(mesh);
+  const RestingFluid fluid(4, 0.01);
   std::mt19937_64 rng(29);
   std::uniform_real_distribution<double> at(0.0, 0.04), speed(-0.3, 0.3);
   HostParticles h;
@@ -435,14 +435,14 @@ TEST(FluidCoupling, UnrecordedEvaluationWritesOnlyTheForce) {
   recorded.upload(h);
   unrecorded.upload(h);
   ParticleFluidForces a, b;
-  compute_fluid_forces(unrecorded, fluid.inputs(locator), b);
+  compute_fluid_forces(unrecorded, fluid.inputs(), b);
   const std::vector<Vec3> drag_before = b.drag_force.to_host();
   const std::vector<double> k_before = b.drag_coefficient.to_host();
   for (Vec3& v : h.vel) v = -2.0 * v;  // another slip: another drag
   recorded.vel.assign(h.vel);
   unrecorded.vel.assign(h.vel);
-  compute_fluid_forces(recorded, fluid.inputs(locator), a);
-  FluidForceInputs quiet = fluid.inputs(locator);
+  compute_fluid_forces(recorded, fluid.inputs(), a);
+  FluidForceInputs quiet = fluid.inputs();
   quiet.record = false;
   compute_fluid_forces(unrecorded, quiet, b);
   EXPECT_TRUE(same_bits(unrecorded.ext_force.to_host(), recorded.ext_force.to_host()));

@@ -274,7 +274,7 @@ void CellCoupling::share_normalisation(const PeriodicBox& box, const int* seed, 
     const int i = view.index[k];
     const int s = seed ? seed[i] : -1;
     const int guess = s >= 0 && s < cells ? s : -1;
-    const bool inside_margin = guess >= 0 && margin2 && norm2(x - anchor[i]) < margin2[i];
+    const bool inside_margin = guess >= 0 && margin2 && inside_host_margin(x, anchor[i], margin2[i]);
     const int host = inside_margin ? guess : nearest_cell(tree, x, guess, guess >= 0 ? centres[guess] : Vec3{}).cell;
     const double h = ratio * length[host];
     const double h2 = h * h;

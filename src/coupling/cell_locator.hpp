@@ -202,6 +202,11 @@ WINNOW_HD_INLINE double nearest_cell_margin2(const CellLocatorView& t, Vec3 q, i
   return m > 0.0 ? m * m * (1.0 - 1e-9) : 0.0;
 }
 
+// True when q lies inside the ball about `anchor` (radius² margin2, from
+// nearest_cell_margin2 there) where the host found at the anchor stays the
+// nearest centre: that host is q's, without a search.
+WINNOW_HD_INLINE bool inside_host_margin(Vec3 q, Vec3 anchor, double margin2) { return norm2(q - anchor) < margin2; }
+
 // exact_distance2 (core/exact_math.hpp): on the device with explicitly
 // rounded operations, so two passes that test the same pair against the
 // same radius agree on it bit for bit.

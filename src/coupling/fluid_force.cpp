@@ -38,7 +38,7 @@ void compute_fluid_forces(Particles& p, const FluidForceInputs& in, ParticleFlui
     int cell = guess;
     // Most particles move a tiny part of a cell per sub-step: inside the
     // ball where their host stays nearest, nothing is searched.
-    if (!(guess >= 0 && c.host_margin2 && norm2(x - c.host_anchor[i]) < c.host_margin2[i])) {
+    if (!(guess >= 0 && c.host_margin2 && inside_host_margin(x, c.host_anchor[i], c.host_margin2[i]))) {
       const NearestCell found = nearest_cell(c.cells, x, guess, guess >= 0 ? c.fluid.centre[guess] : Vec3{});
       cell = found.cell;
       anchor[i] = x;
